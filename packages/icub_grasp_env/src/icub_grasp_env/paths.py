@@ -11,7 +11,7 @@ APP_NAME = "icub_grasp"
 
 
 def cache_dir() -> Path:
-    """Folder for generated robot models and built-in objects: `$ICUB_GRASP_CACHE` or the user cache."""
+    """Folder for generated robot models and built-in objects: `$ICUB_GRASP_CACHE` or user cache."""
     root = os.environ.get("ICUB_GRASP_CACHE")
     path = Path(root).expanduser() if root else Path(platformdirs.user_cache_dir(APP_NAME))
     path.mkdir(parents=True, exist_ok=True)
