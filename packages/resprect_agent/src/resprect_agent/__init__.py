@@ -1,3 +1,3 @@
-"""resprect_agent: SAC, residual SAC with warm-started critics (RESPRECT) and the paper's baselines."""
+"""resprect_agent: SAC, residual SAC with warm-started critics (RESPRECT), baselines."""
 
 __all__: list[str] = []
