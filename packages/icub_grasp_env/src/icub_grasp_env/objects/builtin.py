@@ -1,0 +1,75 @@
+"""Built-in objects (proxies, procedural set), made on first use through the conversion pipeline."""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import asdict
+from pathlib import Path
+
+from asset_convert.objects.manifest import is_current, read_manifest
+from asset_convert.objects.options import ConvertOptions
+from asset_convert.objects.pipeline import convert_object
+from asset_convert.objects.prepared import PreparedObject
+from filelock import FileLock
+
+from icub_grasp_env.objects.procedural import is_procedural, procedural_mesh, procedural_shape
+from icub_grasp_env.objects.proxies import PROXY_NAMES, proxy_mesh, proxy_row
+from icub_grasp_env.paths import cache_dir
+
+BUILTIN_VERSION = 1  # bump when a built-in shape changes
+OPTIONS = ConvertOptions()
+PROXY_RGBA = (0.8, 0.55, 0.2, 1.0)
+PROCEDURAL_RGBA = (0.3, 0.55, 0.8, 1.0)
+
+
+def builtin_library() -> Path:
+    """The cache folder holding the built-in objects of this version."""
+    path = cache_dir() / "objects" / f"builtin-v{BUILTIN_VERSION}"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def is_builtin(name: str) -> bool:
+    """True for a proxy short name or a procedural name."""
+    return name in PROXY_NAMES or is_procedural(name)
+
+
+def _definition(name: str) -> str:
+    """The hash of everything that defines built-in `name` (its SPEC row or procedural draw)."""
+    row = asdict(proxy_row(name)) if name in PROXY_NAMES else asdict(procedural_shape(name))
+    return hashlib.sha256(f"builtin-v{BUILTIN_VERSION}:{row!r}".encode()).hexdigest()
+
+
+def _prepared(name: str) -> PreparedObject:
+    """Built-in object `name` ready for the pipeline."""
+    if name in PROXY_NAMES:
+        row = proxy_row(name)
+        return PreparedObject(
+            name=name,
+            object_id=row.object_id,
+            source="proxy",
+            mesh=proxy_mesh(name),
+            mass=row.mass,
+            origin=f"built-in proxy of {row.object_id}",
+            rgba=PROXY_RGBA,
+        )
+    shape = procedural_shape(name)
+    return PreparedObject(
+        name=name,
+        object_id=name,
+        source="procedural",
+        mesh=procedural_mesh(shape),
+        mass=shape.mass,
+        origin=f"procedural {shape.kind}",
+        rgba=PROCEDURAL_RGBA,
+    )
+
+
+def ensure_builtin(name: str) -> dict:
+    """The manifest entry of built-in `name`, generating it first if this cache lacks it."""
+    library = builtin_library()
+    with FileLock(str(library / f".{name}.build.lock")):
+        source_hash = _definition(name)
+        if not is_current(library, name, source_hash, OPTIONS.digest()):
+            convert_object(_prepared(name), OPTIONS, library, source_hash)
+        return read_manifest(library)[name]

@@ -1,0 +1,33 @@
+"""Shape proxies of the seven paper objects with the SPEC dimensions and masses."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import trimesh
+from asset_convert.objects.ycb_table import BY_SHORT_NAME, YcbObject
+
+from icub_grasp_env.objects import shapes
+
+# short name -> mesh of the SPEC dimensions (x footprint, y depth, z height)
+BUILDERS: dict[str, Callable[[float, float, float], trimesh.Trimesh]] = {
+    "sugar_box": lambda x, y, z: shapes.rounded_box(x, y, z, radius=0.003),
+    "tomato_soup_can": lambda x, y, z: shapes.cylinder(x, y, z),
+    "mustard_bottle": lambda x, y, z: shapes.bottle(x, y, z, neck=0.3),
+    "pudding_box": shapes.box,
+    "potted_meat_can": lambda x, y, z: shapes.rounded_box(x, y, z, radius=0.012),
+    "bleach_cleanser": lambda x, y, z: shapes.bottle(x, y, z, neck=0.4),
+    "power_drill": shapes.drill,
+}
+
+PROXY_NAMES: tuple[str, ...] = tuple(BUILDERS)
+
+
+def proxy_row(name: str) -> YcbObject:
+    """The SPEC row behind proxy `name` (a short name)."""
+    return BY_SHORT_NAME[name]
+
+
+def proxy_mesh(name: str) -> trimesh.Trimesh:
+    """The proxy mesh of paper object `name` at its SPEC dimensions."""
+    return BUILDERS[name](*proxy_row(name).dimensions)

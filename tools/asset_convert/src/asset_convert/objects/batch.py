@@ -1,0 +1,70 @@
+"""Convert many objects: skip unchanged ones, a progress bar, optionally in parallel processes."""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+from asset_convert.objects.manifest import hash_files, is_current
+from asset_convert.objects.options import ConvertOptions
+from asset_convert.objects.pipeline import convert_object
+from asset_convert.objects.prepared import PreparedObject
+
+
+@dataclass(frozen=True)
+class Job:
+    """One object to convert: its name, the files its content hash covers, how to load it."""
+
+    name: str
+    files: tuple[Path, ...]
+    prepare: Callable[[], PreparedObject]  # picklable (a module-level function or partial)
+    key: str = ""  # source facts outside the files (a given mass), part of the content hash
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What happened to one job."""
+
+    name: str
+    skipped: bool
+    seconds: float
+    parts: int | None
+
+
+def run_job(job: Job, library: Path, options: ConvertOptions) -> Outcome:
+    """Convert one job unless the library already holds it from the same source and options."""
+    start = time.perf_counter()
+    source_hash = hash_files(list(job.files), job.key)
+    if is_current(library, job.name, source_hash, options.digest()):
+        return Outcome(job.name, skipped=True, seconds=time.perf_counter() - start, parts=None)
+    entry = convert_object(job.prepare(), options, library, source_hash)
+    return Outcome(
+        job.name, skipped=False, seconds=time.perf_counter() - start, parts=entry["parts"]
+    )
+
+
+def run_jobs(
+    jobs: list[Job], library: Path, options: ConvertOptions, n_jobs: int = 1
+) -> list[Outcome]:
+    """Run `jobs` into `library` with a progress bar, `n_jobs` processes at a time."""
+    outcomes: list[Outcome] = []
+    with tqdm(total=len(jobs), desc="objects", unit="obj", disable=None) as bar:
+        if n_jobs <= 1:
+            for job in jobs:
+                bar.set_postfix_str(job.name)
+                outcomes.append(run_job(job, library, options))
+                bar.update()
+            return outcomes
+        context = multiprocessing.get_context("spawn")  # CoACD / MuJoCo threads do not survive fork
+        with ProcessPoolExecutor(max_workers=n_jobs, mp_context=context) as pool:
+            futures = [pool.submit(run_job, job, library, options) for job in jobs]
+            for future in as_completed(futures):
+                outcomes.append(future.result())
+                bar.update()
+    return outcomes

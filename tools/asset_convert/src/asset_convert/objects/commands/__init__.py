@@ -1,0 +1,1 @@
+"""The `asset-convert ycb|mso|mesh` sub-commands."""
