@@ -1,0 +1,126 @@
+"""SAC update rate: ours against Stable-Baselines3's SAC, same networks, batch, device, one run.
+
+    python benchmarks/sac_speed.py [--device cpu|cuda] [--threads N] [--hidden 256 2048]
+
+Both sample minibatches of 256 from a filled replay buffer and run full SAC gradient steps (twin
+critics, actor, entropy coefficient, polyak targets). Observation 23-D and action 15-D, as
+ICubGrasp-v0 without visual features. Repeats alternate between the two so that load on the
+machine hits both alike; the median rate of the repeats is printed, with our rate / SB3's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import gymnasium as gym
+import numpy as np
+import torch
+from resprect_agent.config import Config
+from resprect_agent.core.buffer import ReplayBuffer
+from resprect_agent.core.sac import SAC
+
+OBS_DIM, ACT_DIM, BATCH, FILL = 23, 15, 256, 20_000
+
+
+class ShapeEnv(gym.Env):
+    """An env with the right spaces for SB3 to build its networks; never stepped."""
+
+    def __init__(self) -> None:
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS_DIM,), np.float32)
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
+
+
+def ours(hidden: int, device: torch.device, bf16: bool):
+    """A timed function running n gradient steps of our SAC."""
+    config = Config(hidden_sizes=(hidden, hidden), batch_size=BATCH, bf16=bf16)
+    agent = SAC(OBS_DIM, -np.ones(ACT_DIM), np.ones(ACT_DIM), config, device)
+    buffer = ReplayBuffer(FILL, OBS_DIM, ACT_DIM, device)
+    rng = np.random.default_rng(0)
+    buffer.obs[:] = torch.as_tensor(rng.normal(size=(FILL, OBS_DIM)), dtype=torch.float32)
+    buffer.next_obs[:] = torch.as_tensor(rng.normal(size=(FILL, OBS_DIM)), dtype=torch.float32)
+    buffer.actions[:] = torch.as_tensor(rng.uniform(-1, 1, (FILL, ACT_DIM)), dtype=torch.float32)
+    buffer.rewards[:] = torch.as_tensor(rng.normal(size=FILL), dtype=torch.float32)
+    buffer.size = FILL
+    return lambda n: agent.train(buffer, n)
+
+
+def sb3(hidden: int, device: torch.device):
+    """A timed function running n gradient steps of Stable-Baselines3's SAC."""
+    from stable_baselines3 import SAC as SB3SAC
+    from stable_baselines3.common.logger import configure
+
+    model = SB3SAC(
+        "MlpPolicy",
+        ShapeEnv(),
+        learning_rate=3e-4,
+        buffer_size=FILL,
+        learning_starts=0,
+        batch_size=BATCH,
+        tau=0.005,
+        gamma=0.99,
+        ent_coef="auto_0.01",
+        target_entropy=-15.0,
+        policy_kwargs={"net_arch": [hidden, hidden]},
+        device=device,
+        seed=0,
+    )
+    model.set_logger(configure(None, []))
+    rb, rng = model.replay_buffer, np.random.default_rng(0)
+    rb.observations[:] = rng.normal(size=rb.observations.shape)
+    rb.next_observations[:] = rng.normal(size=rb.next_observations.shape)
+    rb.actions[:] = rng.uniform(-1, 1, rb.actions.shape)
+    rb.rewards[:] = rng.normal(size=rb.rewards.shape)
+    rb.full = True
+    return lambda n: model.train(gradient_steps=n, batch_size=BATCH)
+
+
+def rate(run, steps: int, device: torch.device) -> float:
+    """Gradient steps per second of ``run(steps)``."""
+    if device.type == "cuda":
+        torch.cuda.synchronize()
+    start = time.perf_counter()
+    run(steps)
+    if device.type == "cuda":
+        torch.cuda.synchronize()
+    return steps / (time.perf_counter() - start)
+
+
+def main() -> None:
+    """Print one line per network size: update rates and the ratio to SB3."""
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu")
+    p.add_argument("--threads", type=int, default=torch.get_num_threads())
+    p.add_argument("--hidden", type=int, nargs="+", default=[256, 2048])
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--seconds", type=float, default=2.0, help="target length of one repeat")
+    args = p.parse_args()
+    torch.set_num_threads(args.threads)
+    device = torch.device(args.device)
+    print(f"device {device}, {args.threads} threads, batch {BATCH}, obs {OBS_DIM}, act {ACT_DIM}")
+    for hidden in args.hidden:
+        runs = {
+            "ours fp32": ours(hidden, device, bf16=False),
+            "ours bf16": ours(hidden, device, bf16=True),
+            "sb3 fp32": sb3(hidden, device),
+        }
+        steps = {}
+        for name, run in runs.items():  # warm up, then size repeats to about --seconds
+            run(3)
+            steps[name] = max(3, int(args.seconds * rate(run, 3, device)))
+        rates: dict[str, list[float]] = {name: [] for name in runs}
+        for _ in range(args.repeats):
+            for name, run in runs.items():
+                rates[name].append(rate(run, steps[name], device))
+        med = {name: statistics.median(r) for name, r in rates.items()}
+        base = med["sb3 fp32"]
+        print(
+            f"2x{hidden}: sb3 {base:8.1f} upd/s | ours fp32 {med['ours fp32']:8.1f} upd/s "
+            f"({med['ours fp32'] / base:.2f}x) | ours bf16 {med['ours bf16']:8.1f} upd/s "
+            f"({med['ours bf16'] / base:.2f}x)"
+        )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,133 @@
+"""What a checkpoint holds (one function lists it), atomic writing, loading with one-line errors."""
+
+from __future__ import annotations
+
+import os
+import random
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from resprect_agent.core.buffer import ReplayBuffer
+from resprect_agent.core.sac import SAC
+from resprect_agent.errors import CheckpointError
+
+FORMAT = "resprect-checkpoint-1"
+
+
+def rng_states(env: gym.Env | None) -> dict[str, Any]:
+    """The states of every random generator a run draws from."""
+    np_state = np.random.get_state(legacy=False)
+    states: dict[str, Any] = {
+        "python": random.getstate(),
+        "numpy": {
+            **np_state,
+            "state": {**np_state["state"], "key": np_state["state"]["key"].tolist()},
+        },
+        "torch": torch.get_rng_state(),
+        "cuda": torch.cuda.get_rng_state_all() if torch.cuda.is_available() else [],
+    }
+    if env is not None:
+        states["action_space"] = env.action_space.np_random.bit_generator.state
+        states["env"] = env.unwrapped.np_random.bit_generator.state
+    return states
+
+
+def set_rng_states(states: dict[str, Any], env: gym.Env | None) -> None:
+    """Restore what ``rng_states`` returned."""
+    random.setstate(states["python"])
+    np_state = states["numpy"]
+    key = np.asarray(np_state["state"]["key"], dtype=np.uint32)
+    np.random.set_state({**np_state, "state": {**np_state["state"], "key": key}})
+    torch.set_rng_state(states["torch"])
+    if states["cuda"] and torch.cuda.is_available():
+        torch.cuda.set_rng_state_all(states["cuda"])
+    if env is not None and "env" in states:
+        env.action_space.np_random.bit_generator.state = states["action_space"]
+        env.unwrapped.np_random.bit_generator.state = states["env"]
+
+
+def checkpoint_contents(
+    agent: SAC,
+    buffer: ReplayBuffer | None,
+    progress: dict[str, Any],
+    env: gym.Env | None,
+    meta: dict[str, Any],
+) -> dict[str, Any]:
+    """Everything needed to resume exactly; ``buffer=None`` leaves the replay buffer out."""
+    return {
+        "format": FORMAT,
+        **meta,  # method, config, observation/action spaces, frozen base policy
+        "actor": agent.actor.state_dict(),
+        "critic": agent.critic.state_dict(),
+        "critic_target": agent.critic_target.state_dict(),
+        "actor_optimizer": agent.actor_optimizer.state_dict(),
+        "critic_optimizer": agent.critic_optimizer.state_dict(),
+        "log_alpha": agent.log_alpha.detach().cpu(),
+        "alpha_optimizer": agent.alpha_optimizer.state_dict(),
+        "updates": agent.updates,
+        "progress": progress,
+        "rng": rng_states(env),
+        "buffer": None if buffer is None else buffer.state_dict(),
+    }
+
+
+def load_agent_state(agent: SAC, contents: dict[str, Any], parts: tuple[str, ...]) -> None:
+    """Copy the named parts (networks, optimisers, ``log_alpha``, ``updates``) into ``agent``."""
+    for part in parts:
+        if part == "log_alpha":
+            with torch.no_grad():
+                agent.log_alpha.copy_(contents["log_alpha"])
+        elif part == "updates":
+            agent.updates = contents["updates"]
+        else:
+            getattr(agent, part).load_state_dict(contents[part])
+
+
+AGENT_PARTS = (
+    "actor",
+    "critic",
+    "critic_target",
+    "actor_optimizer",
+    "critic_optimizer",
+    "log_alpha",
+    "alpha_optimizer",
+    "updates",
+)
+
+
+def save_checkpoint(path: Path, contents: dict[str, Any]) -> None:
+    """Write a temporary file in the same folder, then rename: never a partial file at ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            torch.save(contents, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def load_checkpoint(path: Path) -> dict[str, Any]:
+    """The contents of a checkpoint; a missing, corrupt or foreign file raises a one-line error."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint {path} does not exist")
+    try:
+        contents = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises many types for truncated or corrupt files
+        raise CheckpointError(
+            f"checkpoint {path} is corrupt or truncated ({type(err).__name__}); "
+            "use a complete checkpoint file"
+        ) from None
+    if not isinstance(contents, dict) or contents.get("format") != FORMAT:
+        raise CheckpointError(f"checkpoint {path} is not a {FORMAT} file")
+    return contents

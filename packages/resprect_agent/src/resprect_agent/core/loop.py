@@ -1,0 +1,124 @@
+"""The training loop shared by every method: collect, train on schedule, evaluate, log, save."""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+from tqdm import tqdm
+
+from resprect_agent.config import Config
+from resprect_agent.core.buffer import ReplayBuffer
+from resprect_agent.core.evaluate import EvalResult
+from resprect_agent.core.flatten import ObsFlattener
+from resprect_agent.core.metrics import MetricsLog
+from resprect_agent.core.sac import SAC
+
+
+class Trainer:
+    """Steps one env with the agent, stores transitions, runs SAC updates every ``train_freq``."""
+
+    def __init__(
+        self, agent: SAC, env: gym.Env, buffer: ReplayBuffer, flatten: ObsFlattener, config: Config
+    ) -> None:
+        self.agent, self.env, self.buffer, self.flatten, self.config = (
+            agent,
+            env,
+            buffer,
+            flatten,
+            config,
+        )
+        self.step = 0
+        self.episodes = 0
+        self.successes: deque[float] = deque(maxlen=config.train_success_window)
+        self.returns: deque[float] = deque(maxlen=config.train_success_window)
+        self.losses: dict[str, Any] = {}
+        self.obs: Any = None
+        self._episode_return = 0.0
+
+    def reset(self, seed: int | None = None) -> None:
+        """Start a new episode (seeded on the first call of a run)."""
+        self.obs, _ = self.env.reset(seed=seed)
+        self._episode_return = 0.0
+
+    def collect(self, steps: int) -> None:
+        """Run ``steps`` env steps, training on the schedule of the config."""
+        cfg = self.config
+        for _ in range(steps):
+            if self.obs is None:
+                self.reset()
+            flat = self.flatten(self.obs)
+            if self.step < cfg.learning_starts:
+                action = self.env.action_space.sample()
+            else:
+                action = self.agent.act(flat)
+            next_obs, reward, terminated, truncated, info = self.env.step(action)
+            self.buffer.add(flat, action, reward, self.flatten(next_obs), terminated)
+            self._episode_return += float(reward)
+            self.obs = next_obs
+            if terminated or truncated:
+                self.episodes += 1
+                self.successes.append(float(info.get("is_success", False)))
+                self.returns.append(self._episode_return)
+                self.obs = None
+            self.step += 1
+            if self.step >= cfg.learning_starts and self.step % cfg.train_freq == 0:
+                self.losses = self.agent.train(self.buffer, cfg.gradient_steps)
+
+    def train_success(self) -> float:
+        """Success rate of the last ``train_success_window`` training episodes (nan before any)."""
+        return sum(self.successes) / len(self.successes) if self.successes else float("nan")
+
+    def state_dict(self) -> dict[str, Any]:
+        """Counters and recent episode statistics (the env's episode restarts on resume)."""
+        return {
+            "step": self.step,
+            "episodes": self.episodes,
+            "successes": list(self.successes),
+            "returns": list(self.returns),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Restore what ``state_dict`` returned."""
+        self.step, self.episodes = state["step"], state["episodes"]
+        self.successes.extend(state["successes"])
+        self.returns.extend(state["returns"])
+
+
+def run_training(
+    trainer: Trainer,
+    evaluate: Callable[[], EvalResult],
+    log: MetricsLog,
+    save: Callable[[float], None],
+    wall_offset: float = 0.0,
+    progress: bool = True,
+) -> None:
+    """Train to ``total_timesteps``: evaluate every ``eval_every``, log, checkpoint every
+    ``checkpoint_every`` and at the end; ``save(wall_time)`` writes the checkpoint."""
+    cfg = trainer.config
+    start, start_step = time.perf_counter(), trainer.step
+    bar = tqdm(total=cfg.total_timesteps, initial=trainer.step, unit="step", disable=not progress)
+    while trainer.step < cfg.total_timesteps:
+        trainer.collect(1)
+        step, elapsed = trainer.step, time.perf_counter() - start
+        fps = (step - start_step) / max(elapsed, 1e-9)
+        last = step == cfg.total_timesteps
+        if step % cfg.log_every == 0 or last:
+            log.scalars(step, "losses", {k: float(v) for k, v in trainer.losses.items()})
+            charts = {"fps": fps, "train_success_rate": trainer.train_success()}
+            if trainer.returns:
+                charts["episodic_return"] = trainer.returns[-1]
+            log.scalars(step, "charts", charts)
+        if step % cfg.eval_every == 0 or last:
+            log.evaluation(step, evaluate(), wall_offset + elapsed, trainer.train_success())
+        if step % cfg.checkpoint_every == 0 or last:
+            save(wall_offset + elapsed)
+        if step % 100 == 0 or last:
+            bar.set_postfix(
+                fps=f"{fps:.0f}", success=f"{trainer.train_success():.2f}", refresh=False
+            )
+            bar.update(step - bar.n)
+    bar.close()

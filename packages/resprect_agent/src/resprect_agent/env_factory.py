@@ -1,0 +1,61 @@
+"""Making the env a run trains on: the registered id, the object(s), optional visual features."""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import gymnasium as gym
+
+from resprect_agent.errors import EnvSetupError
+
+FEATURES = ("none", "small", "mae")
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """How to make the env: id, object(s), episode cap and visual features."""
+
+    id: str = "ICubGrasp-v0"
+    obj: str | None = None
+    max_episode_steps: int | None = None
+    features: str = "none"
+    weights: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values for a checkpoint."""
+        return asdict(self)
+
+
+def register_icub() -> None:
+    """Register the ICubGrasp ids (by the registration module itself: under pytest, the package
+    name can resolve to a test folder, whose import would run no registration)."""
+    with contextlib.suppress(ImportError):
+        importlib.import_module("icub_grasp_env.registration").register_all()
+
+
+def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.Env:
+    """A new env of ``spec`` (on ``obj`` instead of ``spec.obj`` when given)."""
+    if spec.id.startswith("ICubGrasp"):
+        register_icub()
+    kwargs: dict[str, Any] = {}
+    if (obj or spec.obj) is not None:
+        kwargs["obj"] = obj or spec.obj
+    if spec.features != "none":
+        kwargs["obs_mode"] = "pixels"
+    if spec.max_episode_steps is not None:
+        kwargs["max_episode_steps"] = spec.max_episode_steps
+    try:
+        env = gym.make(spec.id, **kwargs)
+    except gym.error.Error as err:
+        raise EnvSetupError(f"cannot make env {spec.id!r}: {err}") from None
+    if spec.features != "none":
+        from resprect_agent.features import FlareObservation, make_encoder
+
+        encoder = make_encoder(spec.features, weights=spec.weights, device=device)
+        env = FlareObservation(env, encoder)
+    if not isinstance(env.action_space, gym.spaces.Box):
+        raise EnvSetupError(f"env {spec.id!r} has action space {env.action_space}; SAC needs a Box")
+    return env

@@ -1,0 +1,69 @@
+"""A frozen, deterministic base policy rebuilt from a checkpoint (the residual methods' prior)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from resprect_agent.core.flatten import ObsFlattener
+from resprect_agent.core.networks import Actor
+from resprect_agent.errors import SpaceMismatchError
+
+
+def spaces_of(flatten: ObsFlattener, action_space: gym.spaces.Box) -> dict[str, Any]:
+    """The observation layout and action bounds a checkpoint records."""
+    return {
+        "obs": flatten.describe(),
+        "action_low": action_space.low.tolist(),
+        "action_high": action_space.high.tolist(),
+    }
+
+
+def check_spaces(
+    recorded: dict[str, Any], flatten: ObsFlattener, action_space: gym.spaces.Box, what: str
+) -> None:
+    """Raise a one-line error when a checkpoint's spaces differ from the env's."""
+    mine = spaces_of(flatten, action_space)
+    if recorded["obs"] != mine["obs"]:
+        raise SpaceMismatchError(
+            f"{what}: observation space {recorded['obs']} does not match the env's {mine['obs']}"
+        )
+    if (recorded["action_low"], recorded["action_high"]) != (
+        mine["action_low"],
+        mine["action_high"],
+    ):
+        raise SpaceMismatchError(
+            f"{what}: action space of size {len(recorded['action_low'])} does not match the env's "
+            f"{action_space} (bounds differ)"
+        )
+
+
+class BasePolicy:
+    """The deterministic action of a checkpoint's actor; no gradient ever reaches it."""
+
+    def __init__(self, contents: dict[str, Any], device: torch.device) -> None:
+        spaces = contents["spaces"]
+        self.flatten = ObsFlattener(
+            gym.spaces.Dict(
+                {k: gym.spaces.Box(-np.inf, np.inf, tuple(s)) for k, s in spaces["obs"].items()}
+            )
+            if "" not in spaces["obs"]
+            else gym.spaces.Box(-np.inf, np.inf, tuple(spaces["obs"][""]))
+        )
+        low = torch.tensor(spaces["action_low"])
+        high = torch.tensor(spaces["action_high"])
+        hidden = tuple(contents["config"]["hidden_sizes"])
+        self.actor = Actor(self.flatten.dim, low, high, hidden).to(device)
+        self.actor.load_state_dict(contents["actor"])
+        self.actor.requires_grad_(False).eval()
+        self.device = device
+        self.contents = {k: contents[k] for k in ("actor", "config", "spaces")}
+
+    @torch.no_grad()
+    def __call__(self, obs: Any) -> np.ndarray:
+        """The base action (the actor's mean) for one env observation."""
+        x = torch.as_tensor(self.flatten(obs), device=self.device).unsqueeze(0)
+        return self.actor(x)[2][0].cpu().numpy()

@@ -1,0 +1,25 @@
+"""``finetune``: load the whole base agent (networks, optimisers, alpha) and keep training."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from resprect_agent.core.checkpoint import AGENT_PARTS, load_agent_state
+from resprect_agent.core.flatten import ObsFlattener
+from resprect_agent.core.sac import SAC
+from resprect_agent.methods.base import Context, Method, require_same_networks
+from resprect_agent.methods.base_policy import check_spaces
+
+
+class FinetuneMethod(Method):
+    """The base policy's agent, trained further on the object."""
+
+    name = "finetune"
+    needs_base = True
+
+    def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
+        """Copy the base agent (networks, targets, optimisers, alpha); update counter restarts."""
+        assert ctx.base is not None
+        check_spaces(ctx.base["spaces"], flatten, env.action_space, "base checkpoint")
+        require_same_networks(ctx, "finetune")
+        load_agent_state(agent, ctx.base, tuple(p for p in AGENT_PARTS if p != "updates"))

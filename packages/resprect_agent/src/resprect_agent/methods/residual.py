@@ -1,0 +1,34 @@
+"""``residual``: residual actor on (state, base action); critics: (that state, residual action)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+
+from resprect_agent.core.flatten import ObsFlattener
+from resprect_agent.methods.base import Context, Method
+from resprect_agent.methods.base_policy import BasePolicy, check_spaces
+from resprect_agent.methods.residual_wrapper import ResidualActionWrapper
+
+
+class ResidualMethod(Method):
+    """Residual RL: the env executes clip(base + residual); everything trained from scratch."""
+
+    name = "residual"
+    needs_base = True
+
+    def wrap_env(self, env: gym.Env, ctx: Context) -> gym.Env:
+        """Wrap so observations carry the frozen base action and actions are residuals."""
+        assert ctx.base is not None
+        check_spaces(
+            ctx.base["spaces"],
+            ObsFlattener(env.observation_space),
+            env.action_space,
+            "base checkpoint",
+        )
+        return ResidualActionWrapper(env, BasePolicy(ctx.base, ctx.device))
+
+    def base_record(self, env: gym.Env, ctx: Context) -> dict[str, Any] | None:
+        """The frozen base actor, so the checkpoint is evaluable on its own."""
+        return env.base.contents

@@ -1,0 +1,38 @@
+"""``resprect``: residual actor; critics on (state without base action, clip(base + residual)),
+warm-started from the base's critics, target critics and critic optimiser (SPEC section 8)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+from resprect_agent.core.checkpoint import load_agent_state
+from resprect_agent.core.flatten import ObsFlattener
+from resprect_agent.core.sac import SAC
+from resprect_agent.methods.base import Context, new_agent, require_same_networks
+from resprect_agent.methods.residual import ResidualMethod
+from resprect_agent.methods.residual_wrapper import BASE_KEY
+
+
+class ResprectMethod(ResidualMethod):
+    """Residual RL whose critics judge the total action and so can start from the base's critics."""
+
+    name = "resprect"
+
+    def make_agent(self, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> SAC:
+        """Critics on (state without ``pretrained_output``, clip(base + residual))."""
+        base = flatten.slices[BASE_KEY]
+        return new_agent(
+            flatten,
+            env,
+            ctx,
+            critic_obs_index=flatten.indices_without(BASE_KEY),
+            base_index=np.arange(base.start, base.stop),
+        )
+
+    def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
+        """Critics, target critics and critic optimiser from the base; actor random; alpha reset."""
+        assert ctx.base is not None
+        require_same_networks(ctx, "resprect")
+        load_agent_state(agent, ctx.base, ("critic", "critic_target", "critic_optimizer"))
+        agent.reset_entropy()

@@ -1,0 +1,217 @@
+"""Train (or, for pretrained / demonstrations, evaluate) one method on one object.
+
+    python -m resprect_agent.train --method resprect --obj mustard_bottle --base base.pt
+
+Writes to --out: config.json, metrics.csv, tensorboard/, success_rate.png, checkpoints/last.pt.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import sys
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from resprect_agent.config import PRESETS, Config, from_dict, load_config, to_dict, with_values
+from resprect_agent.core.buffer import ReplayBuffer
+from resprect_agent.core.checkpoint import (
+    AGENT_PARTS,
+    checkpoint_contents,
+    load_agent_state,
+    load_checkpoint,
+    save_checkpoint,
+    set_rng_states,
+)
+from resprect_agent.core.evaluate import evaluate
+from resprect_agent.core.flatten import ObsFlattener
+from resprect_agent.core.loop import Trainer, run_training
+from resprect_agent.core.metrics import MetricsLog, write_atomic
+from resprect_agent.core.sac import resolve_device
+from resprect_agent.env_factory import FEATURES, EnvSpec, make_env
+from resprect_agent.errors import ConfigError, ResprectError
+from resprect_agent.methods import METHODS, Context, Method, get_method
+from resprect_agent.methods.base_policy import spaces_of
+
+
+def parser() -> argparse.ArgumentParser:
+    """The command line of ``python -m resprect_agent.train``."""
+    p = argparse.ArgumentParser(
+        prog="python -m resprect_agent.train", description=__doc__.split("\n")[0]
+    )
+    p.add_argument("--method", required=True, help=f"one of: {', '.join(METHODS)}")
+    p.add_argument("--obj", help="object name, comma list or named set (the env's obj=)")
+    p.add_argument("--env", default="ICubGrasp-v0", help="registered env id (default ICubGrasp-v0)")
+    p.add_argument(
+        "--base", type=Path, help="base policy checkpoint (residual, resprect, finetune, ...)"
+    )
+    p.add_argument("--total-timesteps", type=int, help="overrides the config's total_timesteps")
+    p.add_argument("--preset", default="paper", help=f"config preset: {', '.join(PRESETS)}")
+    p.add_argument("--config", type=Path, help="TOML or JSON file of config values")
+    p.add_argument(
+        "--set", action="append", default=[], metavar="KEY=VALUE", help="config override"
+    )
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, help="output folder (default runs/METHOD-OBJ-SEED)")
+    p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoints/last.pt")
+    p.add_argument("--device", help="overrides the config's device (cpu, cuda, auto)")
+    p.add_argument("--max-episode-steps", type=int, help="cap episodes (default: the env's)")
+    p.add_argument("--features", choices=FEATURES, default="none", help="visual features (pixels)")
+    p.add_argument("--weights", help="weights file of the visual encoder")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    return p
+
+
+def resolve_config(args: argparse.Namespace) -> Config:
+    """Preset, file, --set, then the dedicated flags."""
+    config = load_config(args.preset, args.config, args.set)
+    flags = {"total_timesteps": args.total_timesteps, "device": args.device}
+    return with_values(config, {k: v for k, v in flags.items() if v is not None}, "command line")
+
+
+def seed_everything(seed: int) -> None:
+    """Seed python, numpy and torch."""
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def run_meta(
+    method: Method,
+    config: Config,
+    spec: EnvSpec,
+    flatten: ObsFlattener,
+    env: gym.Env,
+    base_record: dict[str, Any] | None,
+) -> dict[str, Any]:
+    """The non-tensor part of a checkpoint: what was trained, how, on which spaces."""
+    return {
+        "method": method.name,
+        "config": to_dict(config),
+        "env_spec": spec.to_dict(),
+        "spaces": spaces_of(flatten, env.action_space),
+        "base": base_record,
+    }
+
+
+def train(args: argparse.Namespace) -> Path:
+    """Run the command; returns the output folder."""
+    method = get_method(args.method)
+    spec = EnvSpec(args.env, args.obj, args.max_episode_steps, args.features, args.weights)
+    out = (
+        args.out
+        or Path("runs") / f"{method.name}-{(args.obj or args.env).replace(',', '+')}-{args.seed}"
+    )
+    last = out / "checkpoints" / "last.pt"
+    resumed = load_checkpoint(last) if args.resume else None
+    if resumed is not None:
+        if resumed["method"] != method.name:
+            raise ConfigError(
+                f"{last} was written by method {resumed['method']!r}, not {method.name!r}"
+            )
+        config = from_dict(resumed["config"], str(last))
+        if args.total_timesteps is not None:  # the one setting a resumed run may change
+            config = with_values(config, {"total_timesteps": args.total_timesteps}, "--resume")
+        base = resumed["base"]
+    else:
+        config = resolve_config(args)
+        if method.needs_base and args.base is None:
+            raise ConfigError(f"method {method.name} needs a base policy: add --base CHECKPOINT")
+        base = load_checkpoint(args.base) if method.needs_base else None
+    seed_everything(args.seed)
+    if config.torch_threads:
+        torch.set_num_threads(config.torch_threads)
+    device = resolve_device(config.device)
+    ctx = Context(config, device, args.seed, lambda obj: make_env(spec, obj, str(device)), base)
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomic(
+        out / "config.json",
+        json.dumps(
+            {"method": method.name, "seed": args.seed, "env": spec.to_dict(), **to_dict(config)},
+            indent=2,
+        ).encode(),
+    )
+    eval_env = method.wrap_env(make_env(spec, None, str(device)), ctx)
+    hparams = {"method": method.name, "seed": args.seed, "obj": args.obj, **to_dict(config)}
+    if not method.trains:
+        evaluate_only(method, eval_env, ctx, MetricsLog(out, hparams))
+        return out
+    env = method.wrap_env(make_env(spec, None, str(device)), ctx)
+    env.action_space.seed(args.seed)
+
+    flatten = ObsFlattener(env.observation_space)
+    agent = method.make_agent(flatten, env, ctx)
+    buffer = ReplayBuffer(config.buffer_size, flatten.dim, env.action_space.shape[0], device)
+    trainer = Trainer(agent, env, buffer, flatten, config)
+    meta = run_meta(
+        method, config, spec, flatten, env, base if resumed else method.base_record(env, ctx)
+    )
+    wall = 0.0
+    if resumed is not None:
+        load_agent_state(agent, resumed, AGENT_PARTS)
+        if resumed["buffer"] is not None:
+            buffer.load_state_dict(resumed["buffer"])
+        trainer.load_state_dict(resumed["progress"]["trainer"])
+        wall = resumed["progress"]["wall_time"]
+        env.reset(seed=args.seed)  # creates the env's generator, then its saved state replaces it
+        set_rng_states(resumed["rng"], env)
+    else:
+        method.warm_start(agent, flatten, env, ctx)
+        method.before_training(trainer, ctx)
+        trainer.reset(seed=args.seed)
+    for stale in last.parent.glob(f".{last.name}.*.tmp"):  # left by a run killed while saving
+        stale.unlink()
+
+    def save(wall_time: float) -> None:
+        progress = {"trainer": trainer.state_dict(), "wall_time": wall_time}
+        kept = buffer if config.save_buffer else None
+        save_checkpoint(last, checkpoint_contents(agent, kept, progress, env, meta))
+
+    log = MetricsLog(out, hparams, resume_step=trainer.step if resumed else None)
+    policy = lambda obs: agent.act(flatten(obs), deterministic=True)  # noqa: E731
+    run_training(
+        trainer,
+        lambda: evaluate(eval_env, policy, config.eval_episodes, config.eval_seed),
+        log,
+        save,
+        wall_offset=wall,
+        progress=not args.no_progress,
+    )
+    log.close()
+    return out
+
+
+def evaluate_only(method: Method, env: gym.Env, ctx: Context, log: MetricsLog) -> None:
+    """Evaluation-only methods: ``eval_only_episodes`` seeded episodes as one metrics row."""
+    policy, on_reset = method.eval_policy(env, ctx)
+    result = evaluate(env, policy, ctx.config.eval_only_episodes, ctx.config.eval_seed, on_reset)
+    log.evaluation(0, result, 0.0, float("nan"))
+    log.close()
+    print(
+        f"{method.name}: success rate {result.success_rate:.3f} "
+        f"over {len(result.returns)} episodes, "
+        f"mean return {result.mean_return:.2f}, mean length {result.mean_length:.1f}"
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; bad input exits with status 2 and one line on stderr."""
+    from icub_grasp_env.errors import IcubGraspError
+
+    args = parser().parse_args(argv)
+    try:
+        out = train(args)
+    except (ResprectError, IcubGraspError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

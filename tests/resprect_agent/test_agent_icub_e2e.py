@@ -1,0 +1,73 @@
+"""Every method end to end on ICubGrasp-v0 for a few hundred steps (skips until the env exists)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import gymnasium as gym
+import pytest
+from agent_envs import TINY
+from resprect_agent.env_factory import register_icub
+from resprect_agent.methods import METHODS
+from resprect_agent.train import main
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+register_icub()
+pytestmark = pytest.mark.skipif(
+    "ICubGrasp-v0" not in gym.registry, reason="ICubGrasp-v0 is not registered (icub_grasp_env)"
+)
+
+OBJ = "mustard_bottle"
+EPISODE = [
+    "--max-episode-steps",
+    "40",
+    "--set",
+    "gpayn_demo_transitions=60",
+    "--set",
+    "eval_seed=0",
+]
+
+
+def icub_run(out: Path, method: str, *extra: str, steps: int = 200) -> int:
+    args = ["--method", method, "--obj", OBJ, "--out", str(out), "--total-timesteps", str(steps)]
+    return main([*args, *EPISODE, *TINY, "--set", f"eval_every={steps}", *extra])
+
+
+@pytest.fixture(scope="module")
+def icub_base(tmp_path_factory) -> Path:
+    """A G-PAYN base policy (the paper's base), trained for a few steps."""
+    out = tmp_path_factory.mktemp("icub_base")
+    assert icub_run(out, "gpayn", steps=100) == 0
+    return out / "checkpoints" / "last.pt"
+
+
+REPTILE = [
+    "--set", f"reptile_objects={OBJ},proc_000", "--set", "reptile_inner_steps=40",
+    "--set", "reptile_meta_iterations=2",
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_method_runs_and_writes_its_outputs(tmp_path, method, icub_base) -> None:
+    extra = ["--base", str(icub_base)] if METHODS[method].needs_base else []
+    extra += REPTILE if method == "reptile" else []
+    assert icub_run(tmp_path, method, *extra) == 0
+    with (tmp_path / "metrics.csv").open() as f:
+        table = list(csv.DictReader(f))
+    trains = METHODS[method].trains
+    assert float(table[-1]["timesteps"]) == (200 if trains else 0)
+    assert 0.0 <= float(table[-1]["success_rate"]) <= 1.0
+    tb = EventAccumulator(str(tmp_path / "tensorboard"))
+    tb.Reload()
+    assert "eval/success_rate" in tb.Tags()["scalars"]
+    if trains:
+        assert "losses/critic_loss" in tb.Tags()["scalars"]
+        assert (tmp_path / "checkpoints" / "last.pt").is_file()
+    assert (tmp_path / "success_rate.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_unknown_object_is_a_one_line_error(tmp_path, capsys) -> None:
+    code = main(["--method", "sac", "--obj", "no_such_thing", "--out", str(tmp_path), *TINY])
+    err = capsys.readouterr().err
+    assert code == 2 and "no_such_thing" in err and err.count("\n") == 1, err

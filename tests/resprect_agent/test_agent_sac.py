@@ -1,0 +1,131 @@
+"""The SAC core's math: squashed Gaussian log-probability, twin critics, TD target, polyak, alpha"""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+import torch
+from resprect_agent.config import Config
+from resprect_agent.core.buffer import Batch
+from resprect_agent.core.networks import Actor, TwinCritic
+from resprect_agent.core.sac import SAC
+
+CPU = torch.device("cpu")
+
+
+def small_agent(**overrides) -> SAC:
+    config = Config(hidden_sizes=(16, 16), batch_size=8, **overrides)
+    return SAC(4, -2 * np.ones(2), 2 * np.ones(2), config, CPU)
+
+
+def random_batch(n: int = 8, terminated: float = 0.0) -> Batch:
+    g = torch.Generator().manual_seed(3)
+    return Batch(
+        obs=torch.randn(n, 4, generator=g),
+        actions=torch.rand(n, 2, generator=g) * 4 - 2,
+        rewards=torch.randn(n, generator=g),
+        next_obs=torch.randn(n, 4, generator=g),
+        terminated=torch.full((n,), terminated),
+    )
+
+
+def test_actor_log_prob_is_the_change_of_variables_of_a_gaussian() -> None:
+    torch.manual_seed(0)
+    actor = Actor(4, -2 * torch.ones(2), 2 * torch.ones(2), (16,))
+    obs = torch.randn(5, 4)
+    torch.manual_seed(1)
+    action, log_prob, mean_action = actor(obs)
+    h = torch.relu(actor.trunk(obs))
+    mean = actor.mean(h)
+    log_std = -5 + 3.5 * (torch.tanh(actor.log_std(h)) + 1)
+    u = torch.atanh(action / 2)
+    expected = torch.distributions.Normal(mean, log_std.exp()).log_prob(u)
+    expected = (expected - torch.log(2 * (1 - torch.tanh(u) ** 2) + 1e-6)).sum(-1)
+    torch.testing.assert_close(log_prob, expected, atol=1e-3, rtol=1e-3)
+    assert action.abs().max() <= 2 and torch.allclose(mean_action, 2 * torch.tanh(mean))
+
+
+def test_twin_critic_members_are_independent_mlps() -> None:
+    critic = TwinCritic(6, (8, 8))
+    x = torch.randn(3, 6)
+    q = critic(x)
+    assert q.shape == (2, 3)
+    for k, member in enumerate(critic.members):
+        linears = [m for m in member if isinstance(m, torch.nn.Linear)]
+        assert [lin.weight.shape for lin in linears] == [(8, 6), (8, 8), (1, 8)]
+        h = x
+        for i, lin in enumerate(linears):
+            h = h @ lin.weight.T + lin.bias
+            h = torch.relu(h) if i < 2 else h
+        torch.testing.assert_close(q[k], h.squeeze(-1))
+    assert not torch.allclose(q[0], q[1])
+
+
+@pytest.mark.parametrize("terminated", [0.0, 1.0])
+def test_critic_loss_uses_min_of_target_critics_and_entropy_term(terminated: float) -> None:
+    torch.manual_seed(0)
+    agent = small_agent(gamma=0.9)
+    before = copy.deepcopy(agent)
+    batch = random_batch(terminated=terminated)
+    torch.manual_seed(7)
+    losses = agent.update(batch)
+    torch.manual_seed(7)
+    alpha = math.exp(before.log_alpha.item())
+    with torch.no_grad():
+        next_a, next_logp, _ = before.actor(batch.next_obs)
+        q_next = before.critic_target(torch.cat([batch.next_obs, next_a], -1))
+        soft = torch.minimum(q_next[0], q_next[1]) - alpha * next_logp
+        target = batch.rewards + 0.9 * (1 - terminated) * soft
+        q = before.critic(torch.cat([batch.obs, batch.actions], -1))
+    expected = ((q[0] - target) ** 2).mean() + ((q[1] - target) ** 2).mean()
+    torch.testing.assert_close(losses["critic_loss"], expected)
+
+
+def test_targets_follow_critics_by_polyak_tau() -> None:
+    agent = small_agent(tau=0.25)
+    before = copy.deepcopy(agent)
+    agent.update(random_batch())
+    for old, new, critic in zip(
+        before.critic_target.parameters(),
+        agent.critic_target.parameters(),
+        agent.critic.parameters(),
+        strict=True,
+    ):
+        torch.testing.assert_close(new, 0.75 * old + 0.25 * critic)
+
+
+def test_alpha_starts_at_its_initial_value_and_falls_when_entropy_exceeds_the_target() -> None:
+    agent = small_agent(ent_coef_init=0.2, target_entropy=-50.0)
+    assert math.isclose(agent.log_alpha.exp().item(), 0.2, rel_tol=1e-6)
+    for _ in range(5):
+        agent.update(random_batch())
+    assert agent.log_alpha.exp().item() < 0.2
+
+
+def test_target_entropy_none_means_minus_action_dim() -> None:
+    assert small_agent(target_entropy=None).target_entropy == -2.0
+
+
+def test_critics_stay_trainable_and_targets_frozen_after_an_update() -> None:
+    agent = small_agent()
+    agent.update(random_batch())
+    assert all(p.requires_grad for p in agent.critic.parameters())
+    assert not any(p.requires_grad for p in agent.critic_target.parameters())
+
+
+def test_bf16_autocast_update_is_finite() -> None:
+    agent = small_agent(bf16=True)
+    losses = agent.update(random_batch())
+    assert all(torch.isfinite(v) for v in losses.values())
+    assert agent.act(np.zeros(4, np.float32)).dtype == np.float32
+
+
+def test_deterministic_act_is_the_squashed_mean() -> None:
+    agent = small_agent()
+    obs = np.linspace(-1, 1, 4).astype(np.float32)
+    a1, a2 = agent.act(obs, deterministic=True), agent.act(obs, deterministic=True)
+    np.testing.assert_array_equal(a1, a2)
+    assert not np.array_equal(agent.act(obs), agent.act(obs))

@@ -1,0 +1,216 @@
+"""The training and evaluation CLIs on offline envs: outputs, every method, resume, bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+from agent_envs import DICT_PENDULUM, TINY, base_checkpoint, train_run  # noqa: F401 (fixture)
+from resprect_agent import evaluate as evaluate_cli
+from resprect_agent.core.checkpoint import load_checkpoint
+from resprect_agent.core.metrics import COLUMNS
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+HERE = Path(__file__).parent
+
+
+def rows(out: Path) -> list[dict[str, float]]:
+    with (out / "metrics.csv").open() as f:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def assert_run_outputs(out: Path, steps: int) -> None:
+    """metrics.csv, TensorBoard tags, the plot, config and checkpoint are all there."""
+    table = rows(out)
+    assert list(table[0]) == list(COLUMNS) and table[-1]["timesteps"] == steps
+    tb = EventAccumulator(str(out / "tensorboard"))
+    tb.Reload()
+    tags = tb.Tags()["scalars"]
+    for group in ("charts/", "losses/", "eval/"):
+        assert any(t.startswith(group) for t in tags), (group, tags)
+    assert "eval/success_rate" in tags and "losses/critic_loss" in tags
+    assert (out / "success_rate.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads((out / "config.json").read_text())["total_timesteps"] == steps
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1])
+def test_sac_learns_pendulum(tmp_path, seed) -> None:
+    """Mean return of the last 10 evaluation episodes above -300 within 20k env steps."""
+    from resprect_agent.train import main
+
+    steps, out = 10_000, tmp_path / "run"
+    args = ["--method", "sac", "--env", "Pendulum-v1", "--preset", "pendulum", "--device", "cpu"]
+    args += ["--set", f"eval_every={steps}", "--set", "torch_threads=1", "--no-progress"]
+    assert (
+        main([*args, "--total-timesteps", str(steps), "--seed", str(seed), "--out", str(out)]) == 0
+    )
+    final = rows(out)[-1]
+    assert final["timesteps"] == steps and final["mean_return"] > -300
+
+
+def test_sac_run_writes_every_output(tmp_path) -> None:
+    assert train_run(tmp_path, "sac", "--set", "log_every=50", steps=200) == 0
+    assert_run_outputs(tmp_path, 200)
+    assert (
+        load_checkpoint(tmp_path / "checkpoints" / "last.pt")["progress"]["trainer"]["step"] == 200
+    )
+
+
+@pytest.mark.parametrize("method", ["residual", "resprect", "finetune", "pretrained", "reptile"])
+def test_every_method_runs_end_to_end(tmp_path, method, base_checkpoint) -> None:  # noqa: F811
+    extra = ["--base", str(base_checkpoint), "--set", "hidden_sizes=32,32"]
+    if method == "reptile":
+        extra = ["--set", "reptile_objects=light,heavy", "--set", "reptile_inner_steps=30"]
+        extra += ["--set", "reptile_meta_iterations=4", "--obj", "heavy"]
+    assert train_run(tmp_path, method, *extra, steps=100) == 0
+    table = rows(tmp_path)
+    if method == "pretrained":
+        assert len(table) == 1 and table[0]["timesteps"] == 0
+        assert (tmp_path / "success_rate.png").is_file()
+    else:
+        assert_run_outputs(tmp_path, 100)
+
+
+def test_same_seed_same_result_bit_for_bit(tmp_path) -> None:
+    outs = [tmp_path / "a", tmp_path / "b"]
+    for out in outs:
+        assert train_run(out, "sac", "--seed", "3", steps=150) == 0
+    a, b = (load_checkpoint(o / "checkpoints" / "last.pt") for o in outs)
+    for k in a["actor"]:
+        torch.testing.assert_close(a["actor"][k], b["actor"][k], rtol=0, atol=0)
+    strip = lambda table: [{k: v for k, v in r.items() if k != "wall_time"} for r in table]  # noqa: E731
+    assert strip(rows(outs[0])) == strip(rows(outs[1]))
+
+
+def test_sigkill_mid_run_then_resume_reaches_the_same_end(tmp_path) -> None:
+    out, steps = tmp_path / "run", 1500
+    args = ["--method", "sac", "--env", DICT_PENDULUM, "--out", str(out)]
+    args += ["--total-timesteps", str(steps), *TINY, "--set", "checkpoint_every=100"]
+    args += ["--set", "eval_every=500"]
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]),
+    }
+    proc = subprocess.Popen([sys.executable, "-m", "resprect_agent.train", *args], env=env)
+    last = out / "checkpoints" / "last.pt"
+    deadline = time.monotonic() + 120
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            if last.is_file() and load_checkpoint(last)["progress"]["trainer"]["step"] >= 300:
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, "the run ended before it could be killed"
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    finally:
+        proc.kill()
+    killed_at = load_checkpoint(last)["progress"]["trainer"]["step"]  # a complete file
+    assert 300 <= killed_at < steps
+    config_before = (out / "config.json").read_text()
+    from resprect_agent.train import main
+
+    assert main([*args, "--resume", "--no-progress"]) == 0
+    final = load_checkpoint(last)
+    assert final["progress"]["trainer"]["step"] == steps
+    assert (out / "config.json").read_text() == config_before
+    written = json.loads(config_before)
+    assert final["config"] == {k: written[k] for k in final["config"]}
+    stamps = [r["timesteps"] for r in rows(out)]
+    assert stamps == sorted(set(stamps)) and stamps[-1] == steps
+    assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt"]
+
+
+def test_evaluate_cli_on_a_resprect_checkpoint(tmp_path, base_checkpoint, capsys) -> None:  # noqa: F811
+    extra = ["--base", str(base_checkpoint), "--set", "hidden_sizes=32,32"]
+    assert train_run(tmp_path, "resprect", *extra, steps=50) == 0
+    ckpt = tmp_path / "checkpoints" / "last.pt"
+    assert evaluate_cli.main(["--checkpoint", str(ckpt), "--episodes", "2"]) == 0
+    assert "over 2 episodes" in capsys.readouterr().out
+    again = evaluate_cli.evaluate_checkpoint(ckpt, None, 2, 10_000)
+    first = evaluate_cli.evaluate_checkpoint(ckpt, None, 2, 10_000)
+    assert again.returns == first.returns
+
+
+@pytest.fixture(scope="module")
+def box_base(tmp_path_factory) -> Path:
+    """A checkpoint of plain Pendulum-v1 (Box observation): a wrong base for DictPendulum."""
+    out = tmp_path_factory.mktemp("box")
+    assert train_run(out, "sac", env="Pendulum-v1", steps=20) == 0
+    return out / "checkpoints" / "last.pt"
+
+
+def bad_inputs(tmp_path: Path, base: Path, box: Path) -> dict[str, tuple[list[str], str]]:
+    corrupt = tmp_path / "corrupt.pt"
+    corrupt.write_bytes(base.read_bytes()[:1000])
+    bad_cfg = tmp_path / "bad.toml"
+    bad_cfg.write_text("learning_rat = 1.0\n")
+    return {
+        "unknown method": (["--method", "ppo"], "unknown method 'ppo'; choose one of: sac, gpayn"),
+        "unknown key": (["--method", "sac", "--set", "gama=1"], "unknown config key 'gama'"),
+        "unknown key in file": (
+            ["--method", "sac", "--config", str(bad_cfg)],
+            f"unknown config key 'learning_rat' in config file {bad_cfg}",
+        ),
+        "missing base": (["--method", "resprect"], "needs a base policy: add --base"),
+        "corrupt base": (
+            ["--method", "resprect", "--base", str(corrupt)],
+            f"checkpoint {corrupt} is corrupt or truncated",
+        ),
+        "mismatched base": (
+            ["--method", "residual", "--base", str(box)],
+            "base checkpoint: observation space {'': [3]} does not match the env's",
+        ),
+        "unknown env": (["--method", "sac", "--env", "Nope-v0"], "cannot make env 'Nope-v0'"),
+        "resume without checkpoint": (["--method", "sac", "--resume"], "does not exist"),
+    }
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        "unknown method",
+        "unknown key",
+        "unknown key in file",
+        "missing base",
+        "corrupt base",
+        "mismatched base",
+        "unknown env",
+        "resume without checkpoint",
+    ],
+)
+def test_bad_input_exits_2_with_one_line(tmp_path, case, base_checkpoint, box_base, capsys) -> None:  # noqa: F811
+    args, message = bad_inputs(tmp_path, base_checkpoint, box_base)[case]
+    from resprect_agent.train import main
+
+    code = main(["--env", DICT_PENDULUM, "--out", str(tmp_path / "o"), *TINY, *args])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err, err
+    assert err.count("\n") == 1
+
+
+def test_evaluate_cli_rejects_a_corrupt_checkpoint(tmp_path, capsys) -> None:
+    bad = tmp_path / "x.pt"
+    bad.write_bytes(b"\x00" * 64)
+    assert evaluate_cli.main(["--checkpoint", str(bad)]) == 2
+    assert f"checkpoint {bad} is corrupt" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("method", ["resprect", "finetune"])
+def test_resume_continues_a_warm_started_run(tmp_path, method, base_checkpoint) -> None:  # noqa: F811
+    extra = ["--base", str(base_checkpoint), "--set", "hidden_sizes=32,32"]
+    assert train_run(tmp_path, method, *extra, steps=60) == 0
+    resume = ["--resume", "--total-timesteps", "120"]
+    assert train_run(tmp_path, method, *extra, *resume, steps=60) == 0
+    final = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
+    assert final["progress"]["trainer"]["step"] == 120
+    assert final["updates"] == 120 // 5 * 2  # train_freq 5, gradient_steps 2: the counter went on
+    assert [r["timesteps"] for r in rows(tmp_path)] == [60, 120]
