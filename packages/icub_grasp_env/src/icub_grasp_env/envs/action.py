@@ -1,0 +1,43 @@
+"""The 15-D action of ICubGrasp-v0: a cartesian target increment and hand motor targets (SPEC 5)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+CARTESIAN_DIM = 6
+POSITION_STEP = 0.002  # m per unit action along x, y, z
+ROTATION_STEP = 0.01  # rad per unit action of yaw, pitch, roll
+FINGER_STEP = 0.2  # rad per unit action of a hand motor
+PINKY_STEP = 0.4  # rad per unit action of the coupled ring + little motor
+PINKY_MOTOR = "r_pinky"
+
+
+def action_scales(motor_names: Sequence[str]) -> np.ndarray:
+    """Physical size of one unit of each action: 3 positions, 3 angles, then the 9 motors."""
+    fingers = [PINKY_STEP if name == PINKY_MOTOR else FINGER_STEP for name in motor_names]
+    return np.array([POSITION_STEP] * 3 + [ROTATION_STEP] * 3 + fingers, dtype=np.float64)
+
+
+class ActionMapping:
+    """Turns a normalised action into a cartesian target increment and clipped motor targets."""
+
+    def __init__(self, motor_names: Sequence[str], ctrl_low: np.ndarray, ctrl_high: np.ndarray):
+        self.scales = action_scales(motor_names)
+        self.ctrl_low = np.asarray(ctrl_low, dtype=np.float64)
+        self.ctrl_high = np.asarray(ctrl_high, dtype=np.float64)
+        self.dim = self.scales.size
+
+    def scale(self, action: np.ndarray) -> np.ndarray:
+        """The action clipped to [-1, 1] times the step sizes (dx..droll, then motor deltas)."""
+        return np.clip(action, -1.0, 1.0) * self.scales
+
+    def finger_targets(self, scaled: np.ndarray, motor_positions: np.ndarray) -> np.ndarray:
+        """Motor targets: current motor positions plus the deltas, clipped to the control ranges."""
+        return np.clip(motor_positions + scaled[CARTESIAN_DIM:], self.ctrl_low, self.ctrl_high)
+
+    def normalise(self, cartesian_delta: np.ndarray, motor_delta: np.ndarray) -> np.ndarray:
+        """The action in [-1, 1] asking for these physical deltas (clipped beyond one step)."""
+        physical = np.concatenate([cartesian_delta, motor_delta])
+        return np.clip(physical / self.scales, -1.0, 1.0)

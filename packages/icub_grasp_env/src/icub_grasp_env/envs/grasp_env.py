@@ -1,0 +1,368 @@
+"""ICubGrasp-v0: grasp and lift an object with the iCub's right hand (the RESPRECT task)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from icub_grasp_env.envs import arguments
+from icub_grasp_env.envs.action import ActionMapping
+from icub_grasp_env.envs.camera import HeadCamera
+from icub_grasp_env.envs.contacts import FingertipTouch
+from icub_grasp_env.envs.grasp_planners import GraspPlanner
+from icub_grasp_env.envs.observation import OBS_MODES, FrameHistory, observation_space
+from icub_grasp_env.envs.placement import Placement
+from icub_grasp_env.envs.pose import matrix_to_ypr, ypr_to_matrix
+from icub_grasp_env.envs.reset import EpisodeStart, EpisodeStarter
+from icub_grasp_env.envs.reward import approach_axis_distance, step_reward
+from icub_grasp_env.envs.scene import Scene, compose_scene
+from icub_grasp_env.envs.termination import TerminationRule, tilt_angle, up_in_body
+from icub_grasp_env.envs.viewer import RENDER_SIZE, SceneViewer
+from icub_grasp_env.errors import PlanningError
+from icub_grasp_env.objects import ObjectAsset, resolve
+from icub_grasp_env.planning import GraspPose, IKSolver
+from icub_grasp_env.robot.spec_tables import (
+    HAND_MOTORS,
+    OBJECT_AREA,
+    TABLE_HALF_SIZE,
+    TABLE_POS,
+    TABLE_TOP_Z,
+)
+
+FRAME_SKIP = 5
+STEP_IK_ITERS = 1  # warm-started damped least-squares iterations per env step
+OBJECT_DRAWS = 3  # objects tried per reset when `obj` holds several (one may have no grasp)
+TABLE_X = (TABLE_POS[0] - TABLE_HALF_SIZE[0], TABLE_POS[0] + TABLE_HALF_SIZE[0])
+TABLE_Y = (TABLE_POS[1] - TABLE_HALF_SIZE[1], TABLE_POS[1] + TABLE_HALF_SIZE[1])
+
+
+class ICubGraspEnv(gym.Env):
+    """Grasp an object on a table with the iCub humanoid's 9-motor right hand and lift it 10 cm.
+
+    ## Description
+
+    The RESPRECT task (Ceola et al. 2024) in MuJoCo. Each episode places one object on the table
+    in a stable resting pose; a grasp planner (superquadrics by default) reads the object's point
+    cloud from the head camera's depth and segmentation and plans a hand pose; the hand is moved by
+    IK to 5 cm before that pose. The policy then approaches, closes the fingers and lifts.
+
+    ## Action Space
+
+    `Box(-1, 1, (15,), float32)`, scaled to increments (values outside [-1, 1] are clipped):
+
+    | index | range | controls | unit per 1.0 |
+    | --- | --- | --- | --- |
+    | 0-2 | [-1, 1] | hand target x, y, z (world) | 0.002 m |
+    | 3-5 | [-1, 1] | hand target yaw, pitch, roll (z-y'-x'') | 0.01 rad |
+    | 6-13 | [-1, 1] | r_hand_finger, r_thumb_oppose, r_thumb_proximal, r_thumb_distal, | 0.2 rad |
+    |      |         | r_index_proximal, r_index_distal, r_middle_proximal, r_middle_distal | |
+    | 14 | [-1, 1] | r_pinky | 0.4 rad |
+
+    The cartesian increments add to the last *target* pose of the `r_hand_dh_frame`; IK over the
+    torso and right arm (warm-started, a few damped least-squares iterations) sets the arm servos
+    each step. Hand motor targets are the current motor positions plus the increments, clipped to
+    the control ranges. Each env step runs `frame_skip` = 5 physics steps (25 ms).
+
+    ## Observation Space
+
+    A Dict: `cartesian` (6: hand position in m + yaw, pitch, roll in rad), `joints` (9: hand motor
+    positions, the tendon lengths of the actuators), `touch` (5: 1.0 where the thumb, index, middle,
+    ring, little fingertip touches the object), `superquadric_center` (3: the planner's estimate of
+    the object centre, fixed for the episode). `obs_mode="pixels"` adds `pixels`, uint8
+    (3, H, W, 3): the head-camera RGB frames t, t-1, t-2, most recent first (at reset, three copies
+    of the first frame). `privileged=True` adds `object_pose` (7: position + wxyz quaternion).
+
+    ## Rewards
+
+    +1 (added to the shaping terms) on success. -1 (alone) when the object is moved or falls and on
+    the step limit. Otherwise the sum of: the change in the number of fingertips touching the
+    object; 1000 x the object's height change this step (gains only with >= 2 fingertips touching,
+    scaled by n/5; losses once 2 fingertips have touched); until 2 fingertips have touched, 100 x
+    the decrease of the distance from the superquadric centre to the hand's approach axis.
+
+    ## Starting State
+
+    The object in one of its resting poses, yaw uniform in [0, 2 pi), x and y uniform in
+    `object_x_range`, `object_y_range`, settled; the hand open (thumb opposed) 5 cm before the
+    planned grasp pose. Placements without a grasp or an IK solution are redrawn, at most
+    `max_reset_attempts` times, then `PlanningError`.
+
+    ## Episode End
+
+    Terminated with `info["termination"]`: `"success"` (object 10 cm above its start height),
+    `"object_fell"` (below the table top), `"object_moved"` (3 cm below its start height or tilted
+    >= 85 degrees), `"ik_failure"` (the IK solution is more than 3 cm from the target); it is None
+    while the episode runs. Truncated after `max_episode_steps` steps. `info["is_success"]` is given
+    on every step, `info["object"]` names the episode's object.
+
+    ## Arguments
+
+    `obj` (an object name or MJCF path, a list of them, or a set of `object_sets()` such as
+    `"ycb_video"` or `"procedural"`: one is drawn per episode), `grasp_planner` (`"superquadrics"`
+    or a `GraspPlanner`), `obs_mode` (`"state"`, `"pixels"`), `privileged` (False),
+    `max_episode_steps` (2000), `render_mode` (None, `"rgb_array"`, `"human"`), `image_size`
+    ((224, 224), pixel observations), `object_x_range`, `object_y_range` (world metres; default
+    `OBJECT_AREA`), `max_reset_attempts` (10). Through `gym.make`, `max_episode_steps` is the
+    TimeLimit wrapper's (truncation without the -1); pass it to the class for the env's own limit.
+
+    ## Vectorised use
+
+    `gymnasium.vector.SyncVectorEnv` works as is; with `AsyncVectorEnv` pass `context="spawn"`
+    (or "forkserver"): the offscreen GL contexts of a parent process do not survive a fork.
+
+    ## Version History
+
+    - v0: first version.
+    """
+
+    metadata: ClassVar[dict] = {"render_modes": list(arguments.RENDER_MODES), "render_fps": 40}
+
+    def __init__(
+        self,
+        obj: str | Path | list[str | Path] = "mustard_bottle",
+        grasp_planner: str | GraspPlanner = "superquadrics",
+        obs_mode: str = "state",
+        privileged: bool = False,
+        max_episode_steps: int = 2000,
+        render_mode: str | None = None,
+        image_size: tuple[int, int] = (224, 224),
+        object_x_range: tuple[float, float] = OBJECT_AREA["x"],
+        object_y_range: tuple[float, float] = OBJECT_AREA["y"],
+        max_reset_attempts: int = 10,
+    ):
+        arguments.choice("obs_mode", obs_mode, OBS_MODES)
+        self.obs_mode, self.render_mode = obs_mode, arguments.render_mode(render_mode)
+        self.privileged = arguments.flag("privileged", privileged)
+        self.max_episode_steps = arguments.positive_int("max_episode_steps", max_episode_steps)
+        self.max_reset_attempts = arguments.positive_int("max_reset_attempts", max_reset_attempts)
+        self.image_size = arguments.image_size(image_size)
+        self.planner = arguments.grasp_planner(grasp_planner)
+        self.placement = Placement(
+            arguments.band("object_x_range", object_x_range, TABLE_X),
+            arguments.band("object_y_range", object_y_range, TABLE_Y),
+            TABLE_TOP_Z,
+        )
+        self.object_names = arguments.object_choices(obj)
+        self._assets: dict[str, ObjectAsset] = {}
+        if not arguments.is_object_set(obj):  # named sets are resolved (built) on first draw
+            for name in self.object_names:
+                self._asset(name)
+        self.frame_skip = FRAME_SKIP
+        self.rule = TerminationRule(table_height=TABLE_TOP_Z)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(15,), dtype=np.float32)
+        self.observation_space = observation_space(obs_mode, self.privileged, self.image_size)
+        self._scenes: dict[str, tuple[Scene, mujoco.MjData]] = {}
+        self._camera: HeadCamera | None = None
+        self._viewer = None
+        self._frames = FrameHistory(self.image_size)
+        self._switch_to(self.object_names[0])
+
+    # -- scene management ---------------------------------------------------------------------
+
+    def _asset(self, name: str) -> ObjectAsset:
+        """The library entry of `name`, resolved once."""
+        if name not in self._assets:
+            self._assets[name] = resolve(name)
+        return self._assets[name]
+
+    def _switch_to(self, name: str) -> None:
+        """Make `name`'s scene current (compiled once per env, then reused)."""
+        if name not in self._scenes:
+            scene = compose_scene(self._asset(name).mjcf_path, RENDER_SIZE)
+            self._scenes[name] = (scene, mujoco.MjData(scene.model))
+        if getattr(self, "object_name", None) == name:
+            return
+        self.object_name = name
+        scene, self.data = self._scenes[name]
+        self.scene, self.model = scene, scene.model
+        self._ik_data = mujoco.MjData(scene.model)
+        self._ik = IKSolver(scene.model, scene.ids.hand_site, scene.ids.arm_joints)
+        self._touch = FingertipTouch(scene.model, scene.ids.fingertip_geoms, scene.ids.object_body)
+        ranges = scene.model.actuator_ctrlrange[scene.ids.hand_actuators]
+        self._mapping = ActionMapping([m.name for m in HAND_MOTORS], ranges[:, 0], ranges[:, 1])
+        self.close_renderers()
+        pixels = self.image_size if self.obs_mode == "pixels" else None
+        self._camera = HeadCamera(scene.model, scene.ids.head_camera, pixels)
+        self._starter = EpisodeStarter(scene, self._camera, self.planner, self.placement)
+        ids = scene.ids
+        self._obj_z = ids.object_qpos.start + 2
+        self._site, self._hand, self._arm = ids.hand_site, ids.hand_actuators, ids.arm_actuators
+        self._object_body = ids.object_body
+
+    # -- gymnasium API ------------------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Draw an object, place it, plan the grasp and bring the hand 5 cm before it."""
+        super().reset(seed=seed)
+        self._begin(self._start_episode())
+        if self.obs_mode == "pixels":
+            self._frames.reset(self._camera.frame(self.data))
+        return self._observation(self._touch(self.data)), self._info(None)
+
+    def _start_episode(self) -> EpisodeStart:
+        """Draw an object and run the reset procedure; with several objects, a few draws."""
+        names = self.object_names
+        for _ in range(OBJECT_DRAWS if len(names) > 1 else 1):
+            self._switch_to(names[int(self.np_random.integers(len(names)))])
+            try:
+                return self._starter.start(
+                    self.data,
+                    self._ik_data,
+                    self.np_random,
+                    self._asset(self.object_name),
+                    self.max_reset_attempts,
+                )
+            except PlanningError as exc:
+                error = exc
+        raise error
+
+    def _begin(self, start: EpisodeStart) -> None:
+        """Record the episode's start: targets, the object's initial pose, reward memories."""
+        data, ids = self.data, self.scene.ids
+        self.episode_start = start
+        self._target = np.concatenate([start.start.position, matrix_to_ypr(start.start.rotation)])
+        self._arm_q = start.arm_q.copy()
+        self._solve_ik(0)  # the start's residual error, without moving the arm
+        self._initial_height = float(data.qpos[self._obj_z])
+        self._up_body = up_in_body(data.xmat[ids.object_body])
+        self._prev_contacts = int(self._touch(data).sum())
+        self._touched_two = self._prev_contacts >= 2
+        self._prev_axis = self._axis_distance()
+        self._steps = 0
+
+    def step(self, action: np.ndarray):
+        """Apply one action for `frame_skip` physics steps; reward and end as SPEC section 6."""
+        data = self.data
+        scaled = self._mapping.scale(np.asarray(action, dtype=np.float64))
+        if scaled[:6].any():  # an unchanged target keeps its solution (and error)
+            self._target += scaled[:6]
+            self._solve_ik(STEP_IK_ITERS)
+        data.ctrl[self._hand] = self._mapping.finger_targets(
+            scaled, data.actuator_length[self._hand]
+        )
+        prev_height = data.qpos[self._obj_z]
+        mujoco.mj_step(self.model, data, nstep=self.frame_skip)
+        self._steps += 1
+
+        touch = self._touch(data)
+        n_contacts = int(touch.sum())
+        self._touched_two = self._touched_two or n_contacts >= 2
+        height = float(data.qpos[self._obj_z])
+        tilt = tilt_angle(self._up_body, data.xmat[self._object_body])
+        termination = self.rule.reason(height, self._initial_height, tilt, self._ik_error)
+        truncated = termination is None and self._steps >= self.max_episode_steps
+        axis = self._axis_distance()
+        reward = step_reward(
+            n_contacts=n_contacts,
+            prev_n_contacts=self._prev_contacts,
+            height_change=height - prev_height,
+            touched_two=self._touched_two,
+            axis_distance=axis,
+            prev_axis_distance=self._prev_axis,
+            termination=termination,
+            truncated=truncated,
+        )
+        self._prev_contacts, self._prev_axis = n_contacts, axis
+        if self.obs_mode == "pixels":
+            self._frames.push(self._camera.frame(data))
+        if self.render_mode == "human":
+            self.render()
+        info = self._info(termination)
+        info["ik_error"] = self._ik_error
+        return self._observation(touch), reward, termination is not None, truncated, info
+
+    def _solve_ik(self, iterations: int) -> None:
+        """Warm-started IK to the cartesian target; the arm servos take it unless it failed."""
+        ik = self._ik.solve(
+            self._ik_data,
+            self._target[:3],
+            ypr_to_matrix(self._target[3:]),
+            self._arm_q,
+            max_iters=iterations,
+        )
+        self._ik_error = ik.pos_error
+        if ik.pos_error <= self.rule.ik_tolerance:
+            self._arm_q = ik.qpos
+            self.data.ctrl[self._arm] = ik.qpos
+
+    # -- observation helpers ------------------------------------------------------------------
+
+    def _axis_distance(self) -> float:
+        """Distance of the superquadric centre from the hand's approach axis."""
+        data = self.data
+        return approach_axis_distance(
+            self.episode_start.center, data.site_xpos[self._site], data.site_xmat[self._site]
+        )
+
+    def _observation(self, touch: np.ndarray) -> dict[str, np.ndarray]:
+        data = self.data
+        obs = {
+            "cartesian": np.concatenate(
+                [data.site_xpos[self._site], matrix_to_ypr(data.site_xmat[self._site])]
+            ),
+            "joints": data.actuator_length[self._hand].copy(),
+            "touch": touch,
+            "superquadric_center": self.episode_start.center.copy(),
+        }
+        if self.obs_mode == "pixels":
+            obs["pixels"] = self._frames.frames.copy()
+        if self.privileged:
+            obs["object_pose"] = data.qpos[self.scene.ids.object_qpos].copy()
+        return obs
+
+    def _info(self, termination: str | None) -> dict[str, Any]:
+        return {
+            "is_success": termination == "success",
+            "termination": termination,
+            "object": self.object_name,
+        }
+
+    # -- task facts for scripted policies -----------------------------------------------------
+
+    @property
+    def grasp_pose(self) -> GraspPose:
+        """The planned grasp pose of this episode (of the `r_hand_dh_frame`)."""
+        return self.episode_start.grasp
+
+    @property
+    def action_mapping(self) -> ActionMapping:
+        """The scaling between normalised actions and physical increments of the current scene."""
+        return self._mapping
+
+    @property
+    def cartesian_target(self) -> np.ndarray:
+        """The current cartesian target: position (3) + yaw, pitch, roll (3)."""
+        return self._target.copy()
+
+    # -- rendering ----------------------------------------------------------------------------
+
+    def render(self) -> np.ndarray | None:
+        """An RGB image from a camera facing the robot ("rgb_array"), or a window ("human")."""
+        if self.render_mode is None:
+            gym.logger.warn(
+                "render() without a render_mode: pass render_mode='rgb_array' or 'human'"
+            )
+            return None
+        if self._viewer is None:
+            self._viewer = SceneViewer(self.model, self.data, self.render_mode)
+        return self._viewer.render(self.data)
+
+    def close_renderers(self) -> None:
+        """Free the GL contexts of the current scene."""
+        if self._camera is not None:
+            self._camera.close()
+            self._camera = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
+
+    def close(self) -> None:
+        """Free the GL contexts."""
+        self.close_renderers()

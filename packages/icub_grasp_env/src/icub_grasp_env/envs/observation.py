@@ -1,0 +1,46 @@
+"""Observation spaces of ICubGrasp-v0 and the head-camera frame history of pixel mode (SPEC 5)."""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+
+OBS_MODES = ("state", "pixels")
+NUM_FRAMES = 3  # pixels holds the frames t, t-1, t-2, most recent first
+NUM_MOTORS = 9
+NUM_FINGERS = 5
+
+
+def _unbounded(size: int) -> spaces.Box:
+    return spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
+
+
+def observation_space(obs_mode: str, privileged: bool, image_size: tuple[int, int]) -> spaces.Dict:
+    """The Dict space: cartesian, joints, touch, superquadric_center (+ pixels, + object_pose)."""
+    keys: dict[str, spaces.Space] = {
+        "cartesian": _unbounded(6),
+        "joints": _unbounded(NUM_MOTORS),
+        "touch": spaces.Box(0.0, 1.0, shape=(NUM_FINGERS,), dtype=np.float64),
+        "superquadric_center": _unbounded(3),
+    }
+    if obs_mode == "pixels":
+        keys["pixels"] = spaces.Box(0, 255, shape=(NUM_FRAMES, *image_size, 3), dtype=np.uint8)
+    if privileged:
+        keys["object_pose"] = _unbounded(7)
+    return spaces.Dict(keys)
+
+
+class FrameHistory:
+    """The last NUM_FRAMES camera frames, most recent first; a reset fills each slot with one."""
+
+    def __init__(self, image_size: tuple[int, int]):
+        self.frames = np.zeros((NUM_FRAMES, *image_size, 3), dtype=np.uint8)
+
+    def reset(self, frame: np.ndarray) -> None:
+        """Start an episode: every slot holds the first frame."""
+        self.frames[:] = frame
+
+    def push(self, frame: np.ndarray) -> None:
+        """Shift the history one step and put the new frame first."""
+        self.frames[1:] = self.frames[:-1].copy()
+        self.frames[0] = frame

@@ -1,0 +1,39 @@
+"""Random object placement on the table: a resting pose, a uniform yaw, a uniform x, y (SPEC 3)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+CLEARANCE = 0.002  # m between the table and the object's lowest point when it is put down
+
+
+def yaw_quat(yaw: float) -> np.ndarray:
+    """The wxyz quaternion of a rotation by `yaw` about the world z axis."""
+    return np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Uniform x and y bands (world, m) and the table top height where objects are put down."""
+
+    x_range: tuple[float, float]
+    y_range: tuple[float, float]
+    table_height: float
+
+    def sample(
+        self,
+        rng: np.random.Generator,
+        resting_poses: Sequence[np.ndarray],
+        resting_heights: Sequence[float],
+    ) -> np.ndarray:
+        """Free-joint qpos (7): a resting pose (uniform) turned by a uniform yaw, on the table."""
+        pose = int(rng.integers(len(resting_poses)))
+        quat = np.empty(4)
+        mujoco.mju_mulQuat(quat, yaw_quat(rng.uniform(0.0, 2.0 * np.pi)), resting_poses[pose])
+        x, y = rng.uniform(*self.x_range), rng.uniform(*self.y_range)
+        z = self.table_height + resting_heights[pose] + CLEARANCE
+        return np.concatenate([[x, y, z], quat])

@@ -1,0 +1,34 @@
+"""Yaw/pitch/roll (intrinsic z-y'-x'') conversions for the hand's cartesian pose.
+
+Scalar `math` on purpose: these run every env step on 3x3 matrices, where numpy's per-call
+overhead would dominate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def ypr_to_matrix(ypr: np.ndarray) -> np.ndarray:
+    """Rotation matrix Rz(yaw) @ Ry(pitch) @ Rx(roll)."""
+    yaw, pitch, roll = (float(v) for v in ypr)
+    cy, cp, cr = math.cos(yaw), math.cos(pitch), math.cos(roll)
+    sy, sp, sr = math.sin(yaw), math.sin(pitch), math.sin(roll)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def matrix_to_ypr(rot: np.ndarray) -> np.ndarray:
+    """Yaw, pitch, roll of a rotation matrix, 3x3 or row-major (9,) (pitch in [-pi/2, pi/2])."""
+    r = rot.reshape(9).tolist()
+    yaw = math.atan2(r[3], r[0])
+    pitch = math.asin(min(1.0, max(-1.0, -r[6])))
+    roll = math.atan2(r[7], r[8])
+    return np.array([yaw, pitch, roll])

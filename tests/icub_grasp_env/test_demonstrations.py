@@ -1,0 +1,89 @@
+"""The scripted demonstrations (SPEC 8): the action sequence, then lifts of the built-in proxies."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from icub_grasp_env.demonstrations import DemonstrationPolicy
+from icub_grasp_env.envs import ICubGraspEnv
+from icub_grasp_env.envs.action import ActionMapping
+from icub_grasp_env.robot.spec_tables import HAND_MOTORS
+
+NAMES = [m.name for m in HAND_MOTORS]
+TOP = np.array([m.upper for m in HAND_MOTORS])
+
+
+class _FakeTask:
+    """The env facts the policy reads, without physics: a grasp 5 cm along -y."""
+
+    def __init__(self):
+        self.action_mapping = ActionMapping(NAMES, np.zeros(9), TOP)
+        self.cartesian_target = np.array([-0.3, 0.2, 1.0, 0.0, 0.0, 0.0])
+        self.grasp_pose = SimpleNamespace(position=np.array([-0.3, 0.15, 1.0]))
+        self.unwrapped = self
+
+
+def test_policy_phases_approach_close_lift():
+    task = _FakeTask()
+    policy = DemonstrationPolicy(approach_steps=50, close_steps=500)
+    policy.reset(task)
+    motors = np.full(9, 0.01)
+    motors[1] = 1.5708  # thumb opposed
+    mapping = task.action_mapping
+    moved, targets = np.zeros(3), []
+    for step in range(600):
+        action = policy.act({"joints": motors})
+        assert action.shape == (15,) and action.dtype == np.float32
+        assert np.all(np.abs(action) <= 1.0)
+        scaled = mapping.scale(action)
+        if step < 50:
+            moved += scaled[:3]
+            np.testing.assert_allclose(scaled[6:], 0.0, atol=1e-7)  # fingers hold
+        elif step < 550:
+            np.testing.assert_allclose(scaled[:6], 0.0)
+        else:
+            np.testing.assert_allclose(scaled[:3], [0.0, 0.0, 0.002])  # lift 2 mm per step
+        motors = mapping.finger_targets(scaled, motors)  # a hand that reaches its targets
+        targets.append(motors.copy())
+    np.testing.assert_allclose(moved, [0.0, -0.05, 0.0], atol=1e-9)  # along the grasp line
+    targets = np.array(targets)
+    assert np.all(np.diff(targets[50:550, 2:], axis=0) >= -1e-12)  # ramps only close
+    np.testing.assert_allclose(targets[549, 2:], TOP[2:], atol=1e-9)  # closed after 500 steps
+    np.testing.assert_allclose(targets[300, 2:], 0.01 + (TOP[2:] - 0.01) * 251 / 500, atol=1e-9)
+    np.testing.assert_allclose(targets[:, 1], 1.5708)  # thumb opposition held
+    np.testing.assert_allclose(targets[:, 0], 0.01)  # abduction held
+
+
+EPISODES = 20
+RANDOM_EPISODES = 5  # random actions run the full 1000 steps: fewer episodes keep the test short
+
+
+def _successes(env: ICubGraspEnv, policy, episodes: int) -> int:
+    """Episodes of seeds 0..episodes-1 that end in success."""
+    count = 0
+    for seed in range(episodes):
+        obs, _ = env.reset(seed=seed)
+        if policy is not None:
+            policy.reset(env)
+        rng = np.random.default_rng(seed)
+        for _ in range(1000):  # approach 50 + close 500 + lift: success comes before 700
+            action = rng.uniform(-1, 1, 15) if policy is None else policy.act(obs)
+            obs, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                break
+        count += info["is_success"]
+    return count
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("obj", ["sugar_box", "tomato_soup_can", "mustard_bottle"])
+def test_demonstrations_lift_the_proxies(obj):
+    env = ICubGraspEnv(obj=obj)
+    scripted = _successes(env, DemonstrationPolicy(), EPISODES)
+    random = _successes(env, None, RANDOM_EPISODES)
+    print(f"{obj}: scripted {scripted}/{EPISODES} lifted, random {random}/{RANDOM_EPISODES}")
+    env.close()
+    assert random == 0
+    assert scripted >= EPISODES // 2
