@@ -2,12 +2,28 @@
 
 from __future__ import annotations
 
+import os
+
 import mujoco
 import numpy as np
 
+from icub_grasp_env.errors import ModelBuildError
 from icub_grasp_env.planning import depth_to_points, segmentation_mask
 
 PLANNING_SIZE = (480, 640)  # (height, width) of the depth and segmentation images, as the authors'
+
+
+def _renderer(model: mujoco.MjModel, size: tuple[int, int]) -> mujoco.Renderer:
+    """An offscreen renderer, or a one-line error saying how to get an OpenGL backend."""
+    try:
+        return mujoco.Renderer(model, *size)
+    except mujoco.FatalError as exc:
+        backend = os.environ.get("MUJOCO_GL", "default (GLFW, needs a display)")
+        raise ModelBuildError(
+            f"no OpenGL context for the head camera with MUJOCO_GL={backend} ({exc}); set "
+            "MUJOCO_GL=egl (Debian: libegl1 libgl1-mesa-dri) or osmesa (libosmesa6) before "
+            "importing mujoco"
+        ) from exc
 
 
 class HeadCamera:
@@ -16,8 +32,8 @@ class HeadCamera:
     def __init__(self, model: mujoco.MjModel, camera_id: int, image_size: tuple[int, int] | None):
         self.camera_id = camera_id
         self.fovy = float(model.cam_fovy[camera_id])
-        self._planning = mujoco.Renderer(model, *PLANNING_SIZE)
-        self._frames = None if image_size is None else mujoco.Renderer(model, *image_size)
+        self._planning = _renderer(model, PLANNING_SIZE)
+        self._frames = None if image_size is None else _renderer(model, image_size)
         for renderer in (self._planning, self._frames):
             if renderer is not None:
                 renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False

@@ -19,16 +19,28 @@ class Batch(NamedTuple):
 
 
 class ReplayBuffer:
-    """Ring buffer of (obs, action, reward, next_obs, terminated) with uniform sampling."""
+    """Ring buffer of (obs, action, reward, next_obs, terminated) with uniform sampling.
+
+    One row of a single (capacity, width) tensor per transition, the named fields being column
+    views of it, so that sampling a minibatch is one row gather instead of one per field.
+    """
 
     def __init__(self, capacity: int, obs_dim: int, act_dim: int, device: torch.device) -> None:
         self.capacity, self.device = capacity, device
-        self.obs = torch.zeros(capacity, obs_dim, device=device)
-        self.next_obs = torch.zeros(capacity, obs_dim, device=device)
-        self.actions = torch.zeros(capacity, act_dim, device=device)
-        self.rewards = torch.zeros(capacity, device=device)
-        self.terminated = torch.zeros(capacity, device=device)
+        self._rows = torch.zeros(capacity, 2 * obs_dim + act_dim + 2, device=device)
+        self.obs, self.actions, self.rewards, self.next_obs, self.terminated = self._fields(
+            self._rows, obs_dim, act_dim
+        )
+        self.obs_dim, self.act_dim = obs_dim, act_dim
         self.pos, self.size = 0, 0
+
+    @staticmethod
+    def _fields(rows: torch.Tensor, obs_dim: int, act_dim: int) -> Batch:
+        """Column views (obs, next_obs, actions, rewards, terminated) of a block of rows."""
+        obs, next_obs, actions, rewards, terminated = rows.split(
+            (obs_dim, obs_dim, act_dim, 1, 1), dim=1
+        )
+        return Batch(obs, actions, rewards.squeeze(1), next_obs, terminated.squeeze(1))
 
     def __len__(self) -> int:
         return self.size
@@ -54,13 +66,7 @@ class ReplayBuffer:
     def sample(self, batch_size: int) -> Batch:
         """A uniform minibatch (with replacement) drawn with torch's global RNG."""
         idx = torch.randint(0, self.size, (batch_size,), device=self.device)
-        return Batch(
-            self.obs[idx],
-            self.actions[idx],
-            self.rewards[idx],
-            self.next_obs[idx],
-            self.terminated[idx],
-        )
+        return self._fields(self._rows.index_select(0, idx), self.obs_dim, self.act_dim)
 
     def state_dict(self) -> dict:
         """The filled part of the buffer and its write position."""

@@ -9,6 +9,8 @@ import torch
 from torch import nn
 
 LOG_STD_MIN, LOG_STD_MAX = -5.0, 2.0
+_LOG_STD_MID, _LOG_STD_HALF_RANGE = (LOG_STD_MAX + LOG_STD_MIN) / 2, (LOG_STD_MAX - LOG_STD_MIN) / 2
+_HALF_LOG_2PI = 0.5 * math.log(2 * math.pi)
 
 
 def mlp(in_dim: int, hidden_sizes: tuple[int, ...], out_dim: int) -> nn.Sequential:
@@ -16,7 +18,7 @@ def mlp(in_dim: int, hidden_sizes: tuple[int, ...], out_dim: int) -> nn.Sequenti
     sizes = (in_dim, *hidden_sizes)
     layers: list[nn.Module] = []
     for a, b in itertools.pairwise(sizes):
-        layers += [nn.Linear(a, b), nn.ReLU()]
+        layers += [nn.Linear(a, b), nn.ReLU(inplace=True)]
     layers.append(nn.Linear(sizes[-1], out_dim))
     return nn.Sequential(*layers)
 
@@ -37,16 +39,32 @@ class Actor(nn.Module):
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(sampled action, its log-probability, deterministic action) for a batch."""
-        h = torch.relu(self.trunk(obs))
+        mean, log_std = self._gaussian(obs)
+        action, log_prob = self._squashed_sample(mean, log_std)
+        return action, log_prob, torch.tanh(mean) * self.scale + self.bias
+
+    def sample(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(sampled action, its log-probability): ``forward`` without the deterministic action."""
+        return self._squashed_sample(*self._gaussian(obs))
+
+    def _gaussian(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Mean and log standard deviation (squashed into its bounds) of the Gaussian."""
+        h = torch.relu_(self.trunk(obs))
         mean = self.mean(h).float()
         log_std = torch.tanh(self.log_std(h).float())
-        log_std = LOG_STD_MIN + 0.5 * (LOG_STD_MAX - LOG_STD_MIN) * (log_std + 1)
-        std = log_std.exp()
-        u = mean + std * torch.randn_like(mean)
-        y = torch.tanh(u)
-        gauss = -0.5 * ((u - mean) / std) ** 2 - log_std - 0.5 * math.log(2 * math.pi)
-        log_prob = (gauss - torch.log(self.scale * (1 - y.pow(2)) + 1e-6)).sum(-1)
-        return y * self.scale + self.bias, log_prob, torch.tanh(mean) * self.scale + self.bias
+        return mean, log_std.mul(_LOG_STD_HALF_RANGE).add_(_LOG_STD_MID)
+
+    def _squashed_sample(
+        self, mean: torch.Tensor, log_std: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """A reparameterised sample squashed by tanh and scaled, with its log-probability."""
+        noise = torch.randn_like(mean)
+        y = torch.tanh(torch.addcmul(mean, log_std.exp(), noise))
+        # the Gaussian's log-density at mean + std * noise, (u - mean) / std being the noise
+        log_gauss = -0.5 * noise.square() - log_std
+        log_det = torch.log(self.scale * (1 - y.square()) + 1e-6)
+        log_prob = (log_gauss - log_det).sum(-1) - _HALF_LOG_2PI * mean.shape[-1]
+        return torch.addcmul(self.bias, y, self.scale), log_prob
 
 
 class TwinCritic(nn.Module):

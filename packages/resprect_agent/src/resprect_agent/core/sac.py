@@ -114,14 +114,15 @@ class SAC:
     def update(self, batch: Batch) -> dict[str, torch.Tensor]:
         """One gradient step of critics, actor and alpha, then polyak-average the targets."""
         alpha = self.log_alpha.detach().exp()
-        with torch.no_grad(), self._autocast():
-            next_action, next_log_prob, _ = self.actor(batch.next_obs)
-            next_q = (
-                self.critic_target(self.critic_inputs(batch.next_obs, next_action)).min(0).values
-            )
-            soft_next = next_q - alpha * next_log_prob
-            target = batch.rewards + self.config.gamma * (1 - batch.terminated) * soft_next
         with self._autocast():
+            with torch.no_grad():
+                next_action, next_log_prob = self.actor.sample(batch.next_obs)
+                next_q = self.critic_target(self.critic_inputs(batch.next_obs, next_action))
+                soft_next = next_q.min(0).values - alpha * next_log_prob
+                target = batch.rewards + self.config.gamma * (1 - batch.terminated) * soft_next
+            # the actor's forward for its loss, here so that autocast casts its weights once;
+            # the actor does not change before its own step
+            action, log_prob = self.actor.sample(batch.obs)
             q = self.critic(self.critic_inputs(batch.obs, batch.actions))
         critic_loss = ((q - target) ** 2).mean(-1).sum()
         self.critic_optimizer.zero_grad(set_to_none=True)
@@ -129,18 +130,15 @@ class SAC:
         self.critic_optimizer.step()
 
         self.critic.requires_grad_(False)  # the actor loss needs d/d(action) only
-        with self._autocast():
-            action, log_prob, _ = self.actor(batch.obs)
+        with self._autocast():  # a new autocast context: the critics' weights just changed
             q_pi = self.critic(self.critic_inputs(batch.obs, action)).min(0).values
-        actor_loss = (alpha * log_prob - q_pi).mean()
-        self.actor_optimizer.zero_grad(set_to_none=True)
-        actor_loss.backward()
-        self.actor_optimizer.step()
         self.critic.requires_grad_(True)
-
+        actor_loss = (alpha * log_prob - q_pi).mean()
         alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
+        self.actor_optimizer.zero_grad(set_to_none=True)
         self.alpha_optimizer.zero_grad(set_to_none=True)
-        alpha_loss.backward()
+        (actor_loss + alpha_loss).backward()  # disjoint parameters: each gets its own gradient
+        self.actor_optimizer.step()
         self.alpha_optimizer.step()
 
         with torch.no_grad():
