@@ -7,10 +7,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from icub_grasp_env.planning import GraspPose, fit_superquadric, plan_grasp
-from icub_grasp_env.planning.grasp import FRONT_TOP_CONE, ApproachCone
-
-RIGHT_HAND_SIDE_CONE = ApproachCone(axis=(0.0, -1.0, 0.0), half_angle_deg=45.0)
-"""The right hand (on the robot's right, +y) moving towards -y: palm on the object's right side."""
+from icub_grasp_env.planning.grasp import DEFAULT_CONES
 
 RIGHT_HAND_POINTS = np.array(
     [
@@ -34,7 +31,7 @@ object, not into it, and the curling fingers press it against the thumb (chosen 
 scripted demonstrations)."""
 
 ICUB_RIGHT_HAND: dict[str, Any] = {
-    "cones": (RIGHT_HAND_SIDE_CONE, FRONT_TOP_CONE),
+    "cones": DEFAULT_CONES,  # right hand (robot right = +y) moving along -y, or front-top
     "hand_points": RIGHT_HAND_POINTS,
     "standoffs": (0.005, 0.015, 0.03),
 }
