@@ -4,8 +4,10 @@
 
 Both sample minibatches of 256 from a filled replay buffer and run full SAC gradient steps (twin
 critics, actor, entropy coefficient, polyak targets). Observation 23-D and action 15-D, as
-ICubGrasp-v0 without visual features. Repeats alternate between the two so that load on the
-machine hits both alike; the median rate of the repeats is printed, with our rate / SB3's.
+ICubGrasp-v0 without visual features. Many short repeats alternate between the two so that load
+on a shared machine hits both alike; the median rate of the repeats is printed, with our rate /
+SB3's. Only the gradient steps are timed: SB3's ``model.train(gradient_steps=n, batch_size=256)``
+on a filled buffer against our ``SAC.train(buffer, n)``.
 """
 
 from __future__ import annotations
@@ -93,8 +95,8 @@ def main() -> None:
     p.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu")
     p.add_argument("--threads", type=int, default=torch.get_num_threads())
     p.add_argument("--hidden", type=int, nargs="+", default=[256, 2048])
-    p.add_argument("--repeats", type=int, default=3)
-    p.add_argument("--seconds", type=float, default=2.0, help="target length of one repeat")
+    p.add_argument("--repeats", type=int, default=15)
+    p.add_argument("--seconds", type=float, default=0.3, help="target length of one repeat")
     args = p.parse_args()
     torch.set_num_threads(args.threads)
     device = torch.device(args.device)

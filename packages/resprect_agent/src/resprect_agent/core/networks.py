@@ -14,7 +14,7 @@ _HALF_LOG_2PI = 0.5 * math.log(2 * math.pi)
 
 
 def mlp(in_dim: int, hidden_sizes: tuple[int, ...], out_dim: int) -> nn.Sequential:
-    """Linear layers with ReLU between them; no activation on the output."""
+    """Linear layers with in-place ReLU between them; no activation on the output."""
     sizes = (in_dim, *hidden_sizes)
     layers: list[nn.Module] = []
     for a, b in itertools.pairwise(sizes):

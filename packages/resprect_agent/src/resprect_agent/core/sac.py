@@ -6,11 +6,13 @@ RESPRECT, the total action clip(base + residual) instead of the actor's own outp
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 
 import numpy as np
 import torch
+import torch.nn.functional as F
 
 from resprect_agent.config import Config
 from resprect_agent.core.buffer import Batch, ReplayBuffer
@@ -75,11 +77,13 @@ class SAC:
         self.actor = Actor(obs_dim, low, high, hidden).to(device)
         self.critic = TwinCritic(self.critic_inputs.obs_dim(obs_dim) + act_dim, hidden).to(device)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
-        # (targets, critics) as tensor lists; load_state_dict copies in place, so they stay valid
+        # (targets, critics) and the actor loss's parameters as tensor lists; load_state_dict
+        # and the checkpoint loader copy in place, so they stay valid
         self._polyak_pairs = (list(self.critic_target.parameters()), list(self.critic.parameters()))
         self.log_alpha = torch.tensor(
             math.log(config.ent_coef_init), device=device, requires_grad=True
         )
+        self._actor_alpha_params = [*self.actor.parameters(), self.log_alpha]
         self.target_entropy = (
             float(-act_dim) if config.target_entropy is None else float(config.target_entropy)
         )
@@ -93,9 +97,11 @@ class SAC:
         fused = self.config.fused_adam or None
         return torch.optim.Adam(params, lr=self.config.learning_rate, fused=fused)
 
-    def _autocast(self) -> torch.autocast:
+    def _autocast(self) -> contextlib.AbstractContextManager:
         """bf16 autocast when the config asks for it, a no-op context otherwise."""
-        return torch.autocast(self.device.type, dtype=torch.bfloat16, enabled=self.config.bf16)
+        if not self.config.bf16:
+            return contextlib.nullcontext()
+        return torch.autocast(self.device.type, dtype=torch.bfloat16)
 
     def reset_entropy(self) -> None:
         """Entropy coefficient back to ``ent_coef_init`` with a fresh optimiser."""
@@ -124,20 +130,21 @@ class SAC:
             # the actor does not change before its own step
             action, log_prob = self.actor.sample(batch.obs)
             q = self.critic(self.critic_inputs(batch.obs, batch.actions))
-        critic_loss = ((q - target) ** 2).mean(-1).sum()
+        # the sum over the critics of each one's mean squared TD error, as one fused op
+        critic_loss = q.shape[0] * F.mse_loss(q, target.expand_as(q))
         self.critic_optimizer.zero_grad(set_to_none=True)
         critic_loss.backward()
         self.critic_optimizer.step()
 
-        self.critic.requires_grad_(False)  # the actor loss needs d/d(action) only
         with self._autocast():  # a new autocast context: the critics' weights just changed
             q_pi = self.critic(self.critic_inputs(batch.obs, action)).min(0).values
-        self.critic.requires_grad_(True)
         actor_loss = (alpha * log_prob - q_pi).mean()
         alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
         self.actor_optimizer.zero_grad(set_to_none=True)
         self.alpha_optimizer.zero_grad(set_to_none=True)
-        (actor_loss + alpha_loss).backward()  # disjoint parameters: each gets its own gradient
+        # one backward for both losses (disjoint parameters); ``inputs`` leaves the critics'
+        # weight gradients uncomputed: the actor loss needs d/d(action) through them only
+        (actor_loss + alpha_loss).backward(inputs=self._actor_alpha_params)
         self.actor_optimizer.step()
         self.alpha_optimizer.step()
 
