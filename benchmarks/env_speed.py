@@ -1,10 +1,12 @@
 """ICubGrasp-v0 speed: env steps/s (state mode), reset time, and env cost vs its raw physics.
 
-The raw rate replays the same episode's controls through `mj_step(model, data, nstep=5)` from the
-same start state, so both loops simulate identical states; each loop runs `--repeats` times and
-the fastest run counts (the machine is shared). Two episodes: random actions, and the scripted
-demonstration (contact-rich, cartesian target still while the hand closes).
-Run: python benchmarks/env_speed.py [--obj mustard_bottle]
+The raw rate replays each episode's controls through `mj_step(model, data, nstep=frame_skip)`
+(5 physics steps per env step) on the env's own model from the episode's start state, so both
+loops simulate identical states. Each mode runs `--episodes` seeded episodes; env and raw runs
+alternate `--repeats` times and the fastest run of each counts (the machine is shared). Two
+modes: random actions, and the scripted demonstration (contact-rich, cartesian target still
+while the hand closes).
+Run: python benchmarks/env_speed.py [--obj mustard_bottle] [--episodes 3] [--repeats 5]
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ def _episode(env, seed: int, scripted: bool) -> tuple[float, np.ndarray, np.ndar
 
 
 def _raw(env, controls: np.ndarray, start: np.ndarray) -> float:
-    """Seconds for the same physics: the controls replayed through 5 mj_step per env step."""
+    """Seconds for the same physics: the controls replayed through frame_skip mj_step each."""
     model, data = env.model, env.data
     mujoco.mj_setState(model, data, start, STATE)
     begin = time.perf_counter()
@@ -58,12 +60,23 @@ def _raw(env, controls: np.ndarray, start: np.ndarray) -> float:
     return time.perf_counter() - begin
 
 
+def _compare(env, seeds: range, scripted: bool, repeats: int) -> tuple[int, float, float]:
+    """Env steps, and the fastest env and raw seconds over `repeats` alternating runs."""
+    recorded = [_episode(env, seed, scripted)[1:] for seed in seeds]
+    env_s, raw_s = [], []
+    for _ in range(repeats):
+        env_s.append(sum(_episode(env, seed, scripted)[0] for seed in seeds))
+        raw_s.append(sum(_raw(env, controls, start) for controls, start in recorded))
+    return sum(len(controls) for controls, _ in recorded), min(env_s), min(raw_s)
+
+
 def main() -> None:
     """Print the figures."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--obj", default="mustard_bottle")
     parser.add_argument("--resets", type=int, default=10)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--episodes", type=int, default=3)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
 
     register_all()
@@ -75,16 +88,13 @@ def main() -> None:
     reset_s = (time.perf_counter() - begin) / args.resets
     print(f"object {args.obj}; reset time {reset_s * 1000:.0f} ms (mean of {args.resets} seeds)")
 
-    for name, scripted, seed in (("random actions", False, 0), ("scripted demonstration", True, 1)):
-        runs = [_episode(env, seed, scripted) for _ in range(args.repeats)]
-        env_s = min(r[0] for r in runs)
-        controls, start = runs[0][1], runs[0][2]
-        raw_s = min(_raw(env, controls, start) for _ in range(args.repeats))
-        steps = len(controls)
+    seeds = range(args.episodes)
+    for name, scripted in (("random actions", False), ("scripted demonstration", True)):
+        steps, env_s, raw_s = _compare(env, seeds, scripted, args.repeats)
         print(
-            f"{name:23s}: {steps} steps, env {steps / env_s:.0f} steps/s, raw physics "
-            f"{steps / raw_s:.0f} steps/s, env cost / physics cost {env_s / raw_s:.2f} "
-            "(target <= 1.3)"
+            f"{name:23s}: {steps} steps in {len(seeds)} episodes, env {steps / env_s:.0f} "
+            f"steps/s, raw physics {steps / raw_s:.0f} steps/s, env cost / physics cost "
+            f"{env_s / raw_s:.2f} (target <= 1.3)"
         )
     env.close()
 

@@ -30,12 +30,20 @@ class ActionMapping:
         self.dim = self.scales.size
 
     def scale(self, action: np.ndarray) -> np.ndarray:
-        """The action clipped to [-1, 1] times the step sizes (dx..droll, then motor deltas)."""
-        return np.clip(action, -1.0, 1.0) * self.scales
+        """The action (as float64) clipped to [-1, 1] times the step sizes (dx..droll, motors).
+
+        Plain ufuncs into one new array rather than np.clip: this runs every env step.
+        """
+        scaled = np.maximum(action, -1.0, dtype=np.float64)
+        np.minimum(scaled, 1.0, out=scaled)
+        scaled *= self.scales
+        return scaled
 
     def finger_targets(self, scaled: np.ndarray, motor_positions: np.ndarray) -> np.ndarray:
         """Motor targets: current motor positions plus the deltas, clipped to the control ranges."""
-        return np.clip(motor_positions + scaled[CARTESIAN_DIM:], self.ctrl_low, self.ctrl_high)
+        targets = motor_positions + scaled[CARTESIAN_DIM:]
+        np.maximum(targets, self.ctrl_low, out=targets)
+        return np.minimum(targets, self.ctrl_high, out=targets)
 
     def normalise(self, cartesian_delta: np.ndarray, motor_delta: np.ndarray) -> np.ndarray:
         """The action in [-1, 1] asking for these physical deltas (clipped beyond one step)."""

@@ -17,7 +17,7 @@ from icub_grasp_env.envs.contacts import FingertipTouch
 from icub_grasp_env.envs.grasp_planners import GraspPlanner
 from icub_grasp_env.envs.observation import OBS_MODES, FrameHistory, observation_space
 from icub_grasp_env.envs.placement import Placement
-from icub_grasp_env.envs.pose import matrix_to_ypr, ypr_to_matrix
+from icub_grasp_env.envs.pose import matrix_to_ypr, ypr_to_quat
 from icub_grasp_env.envs.reset import EpisodeStart, EpisodeStarter
 from icub_grasp_env.envs.reward import approach_axis_distance, step_reward
 from icub_grasp_env.envs.scene import Scene, compose_scene
@@ -39,6 +39,14 @@ STEP_IK_ITERS = 1  # warm-started damped least-squares iterations per env step
 OBJECT_DRAWS = 3  # objects tried per reset when `obj` holds several (one may have no grasp)
 TABLE_X = (TABLE_POS[0] - TABLE_HALF_SIZE[0], TABLE_POS[0] + TABLE_HALF_SIZE[0])
 TABLE_Y = (TABLE_POS[1] - TABLE_HALF_SIZE[1], TABLE_POS[1] + TABLE_HALF_SIZE[1])
+
+
+def _index(ids: np.ndarray) -> slice | np.ndarray:
+    """A slice for consecutive ids (cheaper to index with every step), else the ids themselves."""
+    ids = np.asarray(ids)
+    if len(ids) and np.array_equal(ids, np.arange(ids[0], ids[0] + len(ids))):
+        return slice(int(ids[0]), int(ids[0]) + len(ids))
+    return ids
 
 
 class ICubGraspEnv(gym.Env):
@@ -191,8 +199,13 @@ class ICubGraspEnv(gym.Env):
         self._starter = EpisodeStarter(scene, self._camera, self.planner, self.placement)
         ids = scene.ids
         self._obj_z = ids.object_qpos.start + 2
-        self._site, self._hand, self._arm = ids.hand_site, ids.hand_actuators, ids.arm_actuators
-        self._object_body = ids.object_body
+        self._hand, self._arm = _index(ids.hand_actuators), _index(ids.arm_actuators)
+        # views into this scene's MjData (its buffers never move), read every step
+        self._hand_pos, self._hand_mat = (
+            self.data.site_xpos[ids.hand_site],
+            self.data.site_xmat[ids.hand_site],
+        )
+        self._object_mat = self.data.xmat[ids.object_body]
 
     # -- gymnasium API ------------------------------------------------------------------------
 
@@ -225,14 +238,15 @@ class ICubGraspEnv(gym.Env):
 
     def _begin(self, start: EpisodeStart) -> None:
         """Record the episode's start: targets, the object's initial pose, reward memories."""
-        data, ids = self.data, self.scene.ids
+        data = self.data
         self.episode_start = start
         self._target = np.concatenate([start.start.position, matrix_to_ypr(start.start.rotation)])
+        self._target_pos, self._target_ypr = self._target[:3], self._target[3:]
         self._arm_q = start.arm_q.copy()
         self._solve_ik(0)  # the start's residual error, without moving the arm
         self._initial_height = float(data.qpos[self._obj_z])
-        self._up_body = up_in_body(data.xmat[ids.object_body])
-        self._prev_contacts = int(self._touch(data).sum())
+        self._up_body = up_in_body(self._object_mat)
+        self._prev_contacts = int(np.count_nonzero(self._touch(data)))
         self._touched_two = self._prev_contacts >= 2
         self._prev_axis = self._axis_distance()
         self._steps = 0
@@ -240,9 +254,10 @@ class ICubGraspEnv(gym.Env):
     def step(self, action: np.ndarray):
         """Apply one action for `frame_skip` physics steps; reward and end as SPEC section 6."""
         data = self.data
-        scaled = self._mapping.scale(np.asarray(action, dtype=np.float64))
-        if scaled[:6].any():  # an unchanged target keeps its solution (and error)
-            self._target += scaled[:6]
+        scaled = self._mapping.scale(action)
+        cartesian = scaled[:6]
+        if np.count_nonzero(cartesian):  # an unchanged target keeps its solution (and error)
+            self._target += cartesian
             self._solve_ik(STEP_IK_ITERS)
         data.ctrl[self._hand] = self._mapping.finger_targets(
             scaled, data.actuator_length[self._hand]
@@ -252,10 +267,10 @@ class ICubGraspEnv(gym.Env):
         self._steps += 1
 
         touch = self._touch(data)
-        n_contacts = int(touch.sum())
+        n_contacts = int(np.count_nonzero(touch))
         self._touched_two = self._touched_two or n_contacts >= 2
         height = float(data.qpos[self._obj_z])
-        tilt = tilt_angle(self._up_body, data.xmat[self._object_body])
+        tilt = tilt_angle(self._up_body, self._object_mat)
         termination = self.rule.reason(height, self._initial_height, tilt, self._ik_error)
         truncated = termination is None and self._steps >= self.max_episode_steps
         axis = self._axis_distance()
@@ -282,8 +297,8 @@ class ICubGraspEnv(gym.Env):
         """Warm-started IK to the cartesian target; the arm servos take it unless it failed."""
         ik = self._ik.solve(
             self._ik_data,
-            self._target[:3],
-            ypr_to_matrix(self._target[3:]),
+            self._target_pos,
+            ypr_to_quat(self._target_ypr),
             self._arm_q,
             max_iters=iterations,
         )
@@ -296,17 +311,12 @@ class ICubGraspEnv(gym.Env):
 
     def _axis_distance(self) -> float:
         """Distance of the superquadric centre from the hand's approach axis."""
-        data = self.data
-        return approach_axis_distance(
-            self.episode_start.center, data.site_xpos[self._site], data.site_xmat[self._site]
-        )
+        return approach_axis_distance(self.episode_start.center, self._hand_pos, self._hand_mat)
 
     def _observation(self, touch: np.ndarray) -> dict[str, np.ndarray]:
         data = self.data
         obs = {
-            "cartesian": np.concatenate(
-                [data.site_xpos[self._site], matrix_to_ypr(data.site_xmat[self._site])]
-            ),
+            "cartesian": np.concatenate((self._hand_pos, matrix_to_ypr(self._hand_mat))),
             "joints": data.actuator_length[self._hand].copy(),
             "touch": touch,
             "superquadric_center": self.episode_start.center.copy(),

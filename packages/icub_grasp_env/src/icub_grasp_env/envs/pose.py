@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 
 
@@ -23,6 +24,13 @@ def ypr_to_matrix(ypr: np.ndarray) -> np.ndarray:
             [-sp, cp * sr, cp * cr],
         ]
     )
+
+
+def ypr_to_quat(ypr: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of Rz(yaw) @ Ry(pitch) @ Rx(roll), in one MuJoCo call."""
+    quat = np.empty(4)
+    mujoco.mju_euler2Quat(quat, np.ascontiguousarray(ypr, dtype=np.float64), "zyx")
+    return quat
 
 
 def matrix_to_ypr(rot: np.ndarray) -> np.ndarray:

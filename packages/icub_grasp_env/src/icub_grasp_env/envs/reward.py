@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+
+import mujoco
 import numpy as np
 
 LIFT_REWARD_SCALE = 1000.0  # per metre of object height change in one step
@@ -31,8 +34,9 @@ def approach_axis_distance(
     point: np.ndarray, frame_pos: np.ndarray, frame_xmat: np.ndarray
 ) -> float:
     """Distance of a world point from the hand's approach (z) axis: norm of its hand-frame x, y."""
-    local = frame_xmat.reshape(3, 3).T @ (point - frame_pos)
-    return float(np.hypot(local[0], local[1]))
+    local = np.empty(3)
+    mujoco.mju_mulMatTVec3(local, np.ravel(frame_xmat), np.subtract(point, frame_pos))
+    return math.hypot(local[0], local[1])
 
 
 def alignment_reward(prev_distance: float, distance: float, touched_two: bool) -> float:

@@ -7,9 +7,18 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from icub_grasp_env.planning.rotations import rotation_error
-
 _ONE_DOF_JOINTS = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+_EYE6 = np.eye(6)
+_VIEWS = (
+    "_jacp",
+    "_jacr",
+    "_jac_rot",
+    "_pos_err",
+    "_rot_err",
+    "_data",
+    "_site_xpos",
+    "_body_xquat",
+)
 
 
 @dataclass(frozen=True)
@@ -23,43 +32,34 @@ class IKResult:
     iterations: int
 
 
-def _target_matrix(target_rot: np.ndarray) -> np.ndarray:
-    """A 3x3 rotation matrix from a 3x3 matrix or a unit quaternion (w, x, y, z)."""
-    target_rot = np.asarray(target_rot, dtype=float)
+def _target_quat(target_rot: np.ndarray) -> np.ndarray:
+    """A unit quaternion (w, x, y, z) from a 3x3 rotation matrix or a quaternion of any length."""
+    target_rot = np.array(target_rot, dtype=float)  # a copy: a quaternion is normalised in place
     if target_rot.shape == (4,):
-        mat = np.empty(9)
-        mujoco.mju_quat2Mat(mat, target_rot / np.linalg.norm(target_rot))
-        return mat.reshape(3, 3)
+        if mujoco.mju_normalize4(target_rot) < mujoco.mjMINVAL:
+            raise ValueError("target_rot is a zero quaternion: give a unit (w, x, y, z) quaternion")
+        return target_rot
     if target_rot.shape in ((3, 3), (9,)):
-        return target_rot.reshape(3, 3)
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, target_rot.reshape(9))
+        return quat
     raise ValueError(
         f"target_rot must be a 3x3 rotation matrix or a (w, x, y, z) quaternion, got shape "
         f"{target_rot.shape}"
     )
 
 
-def _dls_step(
-    jac: np.ndarray, err: np.ndarray, damped_eye: np.ndarray, pull: np.ndarray | None
-) -> np.ndarray:
-    """Damped least-squares step J^T (J J^T + l^2 I)^-1 e, plus `pull` projected into J's nullspace.
-
-    The nullspace projector is N = I - J^T (J J^T + l^2 I)^-1 J.
-    """
-    if pull is None:
-        return jac.T @ np.linalg.solve(jac @ jac.T + damped_eye, err)
-    solve = np.linalg.solve(jac @ jac.T + damped_eye, np.column_stack([err, jac @ pull]))
-    return jac.T @ (solve[:, 0] - solve[:, 1]) + pull
-
-
 class IKSolver:
-    """Pre-computed addresses for repeated solves of one site over one set of 1-DoF joints.
+    """Pre-computed addresses and work buffers for repeated solves of one site over 1-DoF joints.
 
     Build one per model and call `solve` every step with a scratch MjData whose other joints
-    (and free bodies) hold the simulation's values; `solve_ik` is the one-shot form.
+    (and free bodies) hold the simulation's values; `solve_ik` is the one-shot form. Each
+    iteration is a handful of MuJoCo C calls on preallocated arrays (it runs every env step), so
+    a solver is not shared between threads.
     """
 
     def __init__(self, model: mujoco.MjModel, site: int | str, joint_ids) -> None:
-        """Resolve the site and joints, and read the joint limits."""
+        """Resolve the site and joints, read the joint limits and allocate the work buffers."""
         self.model = model
         self.site_id = model.site(site).id if isinstance(site, str) else int(site)
         if not 0 <= self.site_id < model.nsite:
@@ -78,8 +78,86 @@ class IKSolver:
         limited = model.jnt_limited[ids].astype(bool)
         self.lower = np.where(limited, model.jnt_range[ids, 0], -np.inf)
         self.upper = np.where(limited, model.jnt_range[ids, 1], np.inf)
-        self._jacp = np.zeros((3, model.nv))
-        self._jacr = np.zeros((3, model.nv))
+        self._body_id = int(model.site_bodyid[self.site_id])
+        self._site_conj = np.empty(4)  # the site's orientation in its body, conjugated
+        mujoco.mju_negQuat(self._site_conj, model.site_quat[self.site_id])
+        self._site_jac = np.zeros((6, model.nv))  # position rows, then rotation rows
+        self._jac = np.zeros((6, len(ids)))  # the IK joints' columns, rotation rows weighted
+        self._normal = np.zeros((6, 6))  # J J^T + damping^2 I, then its Cholesky factor
+        self._err = np.zeros(6)  # position error, then (weighted) rotation vector error
+        self._local_err = np.zeros(3)  # the rotation error in the body frame
+        self._dual = np.zeros(6)  # (J J^T + damping^2 I)^-1 e
+        self._make_views()
+
+    def _make_views(self) -> None:
+        """Views of the buffers' row blocks; no MjData bound yet."""
+        self._jacp, self._jacr = self._site_jac[:3], self._site_jac[3:]
+        self._jac_rot = self._jac[3:]
+        self._pos_err, self._rot_err = self._err[:3], self._err[3:]
+        self._data: mujoco.MjData | None = None
+
+    def __getstate__(self) -> dict:
+        """Copy and pickle the buffers only: a copied array is no view of its copied base."""
+        return {k: v for k, v in self.__dict__.items() if k not in _VIEWS}
+
+    def __setstate__(self, state: dict) -> None:
+        """Restore the buffers and rebuild their views."""
+        self.__dict__.update(state)
+        self._make_views()
+
+    def _bind(self, data: mujoco.MjData) -> None:
+        """Keep views of the site position and its body's quaternion (MjData buffers never move)."""
+        if data is not self._data:
+            self._data = data
+            self._site_xpos = data.site_xpos[self.site_id]
+            self._body_xquat = data.xquat[self._body_id]
+
+    def _pose_error(self, target_pos: np.ndarray, body_target: np.ndarray) -> tuple[float, float]:
+        """Position error (target - site) and body-frame rotation error; their norms.
+
+        `body_target` is the body orientation that puts the site at the target orientation, so
+        the rotation error is that of the body, read from its quaternion.
+        """
+        mujoco.mju_sub3(self._pos_err, target_pos, self._site_xpos)
+        mujoco.mju_subQuat(self._local_err, body_target, self._body_xquat)
+        return mujoco.mju_norm3(self._pos_err), mujoco.mju_norm3(self._local_err)
+
+    def _weighted_rotation_error(self, rot_weight: float) -> None:
+        """The error's rotation part: the body-frame error in world axes, times `rot_weight`."""
+        mujoco.mju_rotVecQuat(self._rot_err, self._local_err, self._body_xquat)
+        np.multiply(self._rot_err, rot_weight, out=self._rot_err)
+
+    def _weighted_jacobian(self, data: mujoco.MjData, rot_weight: float) -> np.ndarray:
+        """The site Jacobian over the IK joints, rotation rows scaled by `rot_weight` (6 x n)."""
+        mujoco.mj_comPos(self.model, data)  # the Jacobian needs the com-based dof motions
+        mujoco.mj_jacSite(self.model, data, self._jacp, self._jacr, self.site_id)
+        self._site_jac.take(self.dof_adr, axis=1, out=self._jac, mode="clip")
+        np.multiply(self._jac_rot, rot_weight, out=self._jac_rot)
+        return self._jac
+
+    def _dls_step(
+        self, jac: np.ndarray, damped_eye: np.ndarray, pull: np.ndarray | None
+    ) -> np.ndarray:
+        """Damped least-squares step J^T (J J^T + l^2 I)^-1 e, plus `pull` in J's nullspace.
+
+        With the nullspace projector N = I - J^T (J J^T + l^2 I)^-1 J, the step with a pull is
+        J^T (J J^T + l^2 I)^-1 (e - J pull) + pull; the 6x6 system is solved by Cholesky.
+        """
+        normal, dual = self._normal, self._dual
+        mujoco.mju_mulMatMatT(normal, jac, jac)
+        np.add(normal, damped_eye, out=normal)
+        mujoco.mju_cholFactor(normal, mujoco.mjMINVAL)
+        mujoco.mju_cholSolve(dual, normal, self._err if pull is None else self._err - jac @ pull)
+        dq = np.empty(jac.shape[1])
+        mujoco.mju_mulMatTVec(dq, jac, dual)
+        if pull is not None:
+            dq += pull
+        return dq
+
+    def _clamp(self, q: np.ndarray) -> None:
+        """Clip q to the joint limits in place."""
+        np.maximum(q, self.lower, out=q)
+        np.minimum(q, self.upper, out=q)
 
     def solve(
         self,
@@ -99,10 +177,11 @@ class IKSolver:
     ) -> IKResult:
         """Move the joints of `data` (a scratch MjData) until the site reaches the target pose.
 
-        Each iteration takes the damped least-squares step dq = J^T (J J^T + damping^2 I)^-1 e on
-        the 6-D error e = [position error; rot_weight x rotation vector error] (rotation rows of
-        J scaled alike), plus, with posture_gain > 0, posture_gain x (posture - q) projected into
-        the task's nullspace; the step is scaled to at most `max_step` rad and q is clamped to the
+        `target_rot` is a 3x3 rotation matrix or a (w, x, y, z) quaternion. Each iteration takes
+        the damped least-squares step dq = J^T (J J^T + damping^2 I)^-1 e on the 6-D error
+        e = [position error; rot_weight x rotation vector error] (rotation rows of J scaled
+        alike), plus, with posture_gain > 0, posture_gain x (posture - q) projected into the
+        task's nullspace; the step is scaled to at most `max_step` rad and q is clamped to the
         joint limits. Joints outside `joint_ids` keep their values in `data`; only `data` changes.
         """
         model, data_q = self.model, data.qpos
@@ -110,42 +189,43 @@ class IKSolver:
         if q.shape != self.qpos_adr.shape:
             raise ValueError(f"q_init must have {len(self.qpos_adr)} values, got {q.shape}")
         target_pos = np.asarray(target_pos, dtype=float).reshape(3)
-        target_mat = _target_matrix(target_rot)
-        q = np.clip(q, self.lower, self.upper)
-        weights = np.array([1.0, 1.0, 1.0, rot_weight, rot_weight, rot_weight])
-        eye6 = (damping**2) * np.eye(6)
+        target_quat = _target_quat(target_rot)
         use_posture = posture is not None and posture_gain > 0.0
         if use_posture and np.shape(posture) != q.shape:
             raise ValueError(f"posture must have {len(q)} values, got {np.shape(posture)}")
+        self._bind(data)
+        self._clamp(q)
+        body_target = np.empty(4)
+        mujoco.mju_mulQuat(body_target, target_quat, self._site_conj)
+        damped_eye = (damping**2) * _EYE6
+        lower, upper = self.lower, self.upper
         iterations = 0
         while True:
             data_q[self.qpos_adr] = q
             mujoco.mj_kinematics(model, data)
-            pos_err = target_pos - data.site_xpos[self.site_id]
-            rot_err = rotation_error(target_mat, data.site_xmat[self.site_id].reshape(3, 3))
-            pos_norm, rot_norm = float(np.linalg.norm(pos_err)), float(np.linalg.norm(rot_err))
+            pos_norm, rot_norm = self._pose_error(target_pos, body_target)
             converged = pos_norm <= pos_tol and rot_norm <= rot_tol
             if converged or iterations >= max_iters:
                 return IKResult(q, pos_norm, rot_norm, converged, iterations)
-            mujoco.mj_comPos(model, data)  # the Jacobian needs the com-based dof motions
-            mujoco.mj_jacSite(model, data, self._jacp, self._jacr, self.site_id)
-            jac = np.vstack([self._jacp[:, self.dof_adr], self._jacr[:, self.dof_adr]])
-            jac *= weights[:, None]
-            err = np.concatenate([pos_err, rot_err]) * weights
+            jac = self._weighted_jacobian(data, rot_weight)
+            self._weighted_rotation_error(rot_weight)
             pull = posture_gain * (posture - q) if use_posture else None
-            dq = _dls_step(jac, err, eye6, pull)
-            # joints on a limit that the step pushes further out are frozen, and the step redone
-            blocked = ((q <= self.lower) & (dq < 0.0)) | ((q >= self.upper) & (dq > 0.0))
-            if blocked.any():
-                jac[:, blocked] = 0.0
-                if pull is not None:
-                    pull[blocked] = 0.0
-                dq = _dls_step(jac, err, eye6, pull)
-                dq[blocked] = 0.0
-            step = float(np.max(np.abs(dq)))
-            if step > max_step:
-                dq *= max_step / step
-            q = np.clip(q + dq, self.lower, self.upper)
+            dq = self._dls_step(jac, damped_eye, pull)
+            if np.count_nonzero(q <= lower) or np.count_nonzero(q >= upper):
+                # joints on a limit that the step pushes further out are frozen, the step redone
+                blocked = ((q <= lower) & (dq < 0.0)) | ((q >= upper) & (dq > 0.0))
+                if blocked.any():
+                    jac[:, blocked] = 0.0
+                    if pull is not None:
+                        pull[blocked] = 0.0
+                    dq = self._dls_step(jac, damped_eye, pull)
+                    dq[blocked] = 0.0
+            if mujoco.mju_L1(dq) > max_step:  # the L1 norm bounds the largest |dq_i|
+                step = float(np.abs(dq).max())
+                if step > max_step:
+                    dq *= max_step / step
+            q += dq
+            self._clamp(q)
             iterations += 1
 
 
