@@ -6,8 +6,8 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from icub_grasp_env.planning import GraspPose, fit_superquadric, plan_grasp
-from icub_grasp_env.planning.grasp import DEFAULT_CONES
+from icub_grasp_env.planning import GraspPose, fit_superquadric
+from icub_grasp_env.planning.grasp import DEFAULT_CONES, plan_grasps
 
 RIGHT_HAND_POINTS = np.array(
     [
@@ -37,10 +37,18 @@ ICUB_RIGHT_HAND: dict[str, Any] = {
 }
 """plan_grasp options for the iCub's right hand here (world: robot at the origin facing -x)."""
 
+MAX_CANDIDATES = 24
+"""Grasp poses of distinct hand orientations offered per plan: when the arm cannot reach the best
+one (the cones hold orientations the wrist cannot turn to), the reset tries the next."""
+
 
 @runtime_checkable
 class GraspPlanner(Protocol):
-    """Plans a hand pose from the object's point cloud (world frame); None when none is found."""
+    """Plans a hand pose from the object's point cloud (world frame); None when none is found.
+
+    A planner may also offer `plan_candidates(points, table_height, rng)`: several poses, best
+    first, and the centre; the reset then tries the next pose when the arm cannot reach one.
+    """
 
     def plan(
         self, points: np.ndarray, table_height: float, rng: np.random.Generator
@@ -49,37 +57,56 @@ class GraspPlanner(Protocol):
         ...
 
 
+def grasp_candidates(
+    planner: GraspPlanner, points: np.ndarray, table_height: float, rng: np.random.Generator
+) -> tuple[list[GraspPose], np.ndarray] | None:
+    """Grasp poses, best first, and the centre: `plan_candidates` where the planner has it."""
+    if hasattr(planner, "plan_candidates"):
+        return planner.plan_candidates(points, table_height, rng)
+    planned = planner.plan(points, table_height, rng)
+    return None if planned is None else ([planned[0]], planned[1])
+
+
 class SuperquadricPlanner:
     """Vezzani et al. 2017: fit a superquadric to the cloud, then a grasp pose on its surface.
 
-    `plan_grasp` puts the approach axis through the superquadric centre; the returned pose is
+    `plan_grasps` puts the approach axis through the superquadric centre; the returned pose is
     then moved in the hand frame so that the centre sits at `grasp_offset` (the hand points are
-    checked for collision at the moved pose). Other keywords override ICUB_RIGHT_HAND.
+    checked for collision at the moved pose). `plan_candidates` gives up to `max_candidates` poses
+    of distinct orientations, best first; `plan` the best. Other keywords override ICUB_RIGHT_HAND.
     """
 
     def __init__(
-        self, grasp_offset: tuple[float, float, float] = GRASP_OFFSET, **plan_options: Any
+        self,
+        grasp_offset: tuple[float, float, float] = GRASP_OFFSET,
+        max_candidates: int = MAX_CANDIDATES,
+        **plan_options: Any,
     ):
         self.offset = np.asarray(grasp_offset, dtype=np.float64)
-        options = {**ICUB_RIGHT_HAND, **plan_options}
+        options = {**ICUB_RIGHT_HAND, "max_candidates": max_candidates, **plan_options}
         options["hand_points"] = np.asarray(options["hand_points"]) - self.offset
         self.plan_options = options
+
+    def plan_candidates(
+        self, points: np.ndarray, table_height: float, rng: np.random.Generator
+    ) -> tuple[list[GraspPose], np.ndarray] | None:
+        """Fit on ~100 points drawn with `rng`; the superquadric's centre is the object estimate."""
+        superquadric = fit_superquadric(points, rng=rng)
+        grasps = plan_grasps(superquadric, table_height=table_height, rng=rng, **self.plan_options)
+        if not grasps:
+            return None
+        shifted = [
+            GraspPose(g.position - g.rotation @ self.offset, g.rotation, g.score, g.approach_axis)
+            for g in grasps
+        ]
+        return shifted, superquadric.center
 
     def plan(
         self, points: np.ndarray, table_height: float, rng: np.random.Generator
     ) -> tuple[GraspPose, np.ndarray] | None:
-        """Fit on ~100 points drawn with `rng`; the superquadric's centre is the object estimate."""
-        superquadric = fit_superquadric(points, rng=rng)
-        grasp = plan_grasp(superquadric, table_height=table_height, rng=rng, **self.plan_options)
-        if grasp is None:
-            return None
-        shifted = GraspPose(
-            grasp.position - grasp.rotation @ self.offset,
-            grasp.rotation,
-            grasp.score,
-            grasp.approach_axis,
-        )
-        return shifted, superquadric.center
+        """The best of `plan_candidates`."""
+        planned = self.plan_candidates(points, table_height, rng)
+        return None if planned is None else (planned[0][0], planned[1])
 
 
 PLANNERS: dict[str, type] = {"superquadrics": SuperquadricPlanner}

@@ -1,5 +1,7 @@
 """The episode start of SPEC 4: place and settle the object, plan a grasp from the head camera,
-bring the hand by IK to 10 cm, then 5 cm, before the grasp; resample the placement on failure."""
+bring the hand by IK to 10 cm, then 5 cm, before the grasp. When the arm cannot take a grasp (no
+IK solution, or the hand touches the object), the planner's next candidate is tried, each from a
+few IK start postures; the placement is resampled only when none works."""
 
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ import numpy as np
 
 from icub_grasp_env.envs.camera import HeadCamera
 from icub_grasp_env.envs.gaze import look_at
-from icub_grasp_env.envs.grasp_planners import GraspPlanner
+from icub_grasp_env.envs.grasp_planners import GraspPlanner, grasp_candidates
 from icub_grasp_env.envs.placement import Placement
 from icub_grasp_env.envs.scene import Scene
 from icub_grasp_env.envs.termination import IK_TOLERANCE
@@ -27,6 +29,17 @@ SETTLE_SPEED = 0.01  # m/s and rad/s below which the object is at rest
 HOLD_STEPS = 20  # physics steps that let the arm's position servos take the pregrasp posture
 MIN_POINTS = 30  # fewer object pixels than this: the camera does not see the object
 RESET_IK_ITERS = 200
+SCREEN_ITERS = 50  # IK iterations after which a target still SCREEN_ERROR away is given up
+SCREEN_ERROR = 0.08  # m; of the targets that far after 50 iterations, next to none get in reach
+IK_STARTS: tuple[dict[str, float], ...] = (
+    {},
+    {"r_shoulder_yaw": 1.1},
+    {"r_elbow": 1.6},
+    {"r_wrist_prosup": 0.75},
+)
+"""Postures the reset's IK starts from, in turn: the initial posture, then with one joint moved.
+From the initial posture alone, IK stops in a local minimum short of some reachable targets; each
+of these starts reached some of them (found by trying single-joint moves over seeded resets)."""
 PARKED_ARM = {"torso_pitch": 0.0, "r_shoulder_pitch": 0.0, "r_shoulder_roll": 0.4, "r_elbow": 0.3}
 """Where the arm waits while the object is put down and seen: hanging beside the body, clear of the
 table, the placement area and the head camera's view."""
@@ -65,6 +78,15 @@ def _touches_object(scene: Scene, data: mujoco.MjData) -> bool:
     return bool(np.any(is_object.any(axis=1) & (other != 0)))
 
 
+def _arm_posture(scene: Scene, moved: dict[str, float]) -> np.ndarray:
+    """The initial arm + torso joint values (IK order) with the `moved` joints set."""
+    q = scene.initial_qpos[scene.ids.arm_qpos].copy()
+    names = [scene.model.joint(j).name for j in scene.ids.arm_joints]
+    for name, value in moved.items():
+        q[names.index(name)] = value
+    return q
+
+
 class EpisodeStarter:
     """Runs the reset procedure on one scene with bounded retries."""
 
@@ -79,6 +101,7 @@ class EpisodeStarter:
         self._parked_qpos = scene.model.jnt_qposadr[parked]
         self._parked_ctrl = np.array([scene.model.actuator(name).id for name in PARKED_ARM])
         self._parked = np.array(list(PARKED_ARM.values()))
+        self._ik_starts = [_arm_posture(scene, moved) for moved in IK_STARTS]
 
     def _gaze(self, data: mujoco.MjData, target: np.ndarray) -> None:
         """Turn the head camera towards `target`; the neck servos hold it."""
@@ -86,9 +109,21 @@ class EpisodeStarter:
         q = look_at(self.scene.model, data, ids.head_camera, ids.gaze_qpos, ids.gaze_range, target)
         data.ctrl[ids.gaze_actuators] = q
 
-    def _reach(self, ik_data: mujoco.MjData, pose: GraspPose, q: np.ndarray) -> np.ndarray | None:
-        """Joint values putting the hand at `pose`, or None beyond the IK failure distance."""
-        result = self.ik.solve(ik_data, pose.position, pose.rotation, q, max_iters=RESET_IK_ITERS)
+    def _reach(
+        self, ik_data: mujoco.MjData, pose: GraspPose, q: np.ndarray, screen: bool
+    ) -> np.ndarray | None:
+        """Joint values putting the hand at `pose`, or None beyond the IK failure distance.
+
+        With `screen`, a target still SCREEN_ERROR away after SCREEN_ITERS is given up early;
+        the solve otherwise goes on from there, the same as one solve of RESET_IK_ITERS.
+        """
+        iters = RESET_IK_ITERS
+        if screen:
+            result = self.ik.solve(ik_data, pose.position, pose.rotation, q, max_iters=SCREEN_ITERS)
+            if result.converged or result.pos_error > SCREEN_ERROR:
+                return result.qpos if result.pos_error <= IK_TOLERANCE else None
+            q, iters = result.qpos, RESET_IK_ITERS - SCREEN_ITERS
+        result = self.ik.solve(ik_data, pose.position, pose.rotation, q, max_iters=iters)
         return result.qpos if result.pos_error <= IK_TOLERANCE else None
 
     def _try(
@@ -97,8 +132,8 @@ class EpisodeStarter:
         ik_data: mujoco.MjData,
         rng: np.random.Generator,
         asset: ObjectAsset,
-    ) -> EpisodeStart | str:
-        """One attempt: the episode start, or the reason it failed."""
+    ) -> EpisodeStart | set[str]:
+        """One placement: the episode start, or the reasons it failed."""
         scene, ids = self.scene, self.scene.ids
         reset_robot(scene, data)
         data.qpos[self._parked_qpos] = self._parked
@@ -112,27 +147,47 @@ class EpisodeStarter:
         mujoco.mj_forward(scene.model, data)
         points = self.camera.object_points(data, self.object_geoms)
         if len(points) < MIN_POINTS:
-            return "object not in the head camera's view"
-        planned = self.planner.plan(points, self.placement.table_height, rng)
+            return {"object not in the head camera's view"}
+        planned = grasp_candidates(self.planner, points, self.placement.table_height, rng)
         if planned is None:
-            return "no grasp pose"
-        grasp, center = planned
-        q = scene.initial_qpos[ids.arm_qpos]
-        for distance in np.linspace(FAR_PREGRASP, NEAR_PREGRASP, LINE_WAYPOINTS):
-            q = self._reach(ik_data, pregrasp_pose(grasp, float(distance)), q)
+            return {"no grasp pose"}
+        grasps, center = planned
+        center = np.asarray(center, dtype=np.float64)
+        reasons = set()
+        for grasp in grasps:  # best first: the next when the arm cannot take one
+            for q_start in self._ik_starts:
+                outcome = self._pregrasp(data, ik_data, grasp, center, q_start)
+                if isinstance(outcome, str):
+                    reasons.add(outcome)
+                    continue
+                mujoco.mj_step(scene.model, data, nstep=HOLD_STEPS)
+                mujoco.mj_forward(scene.model, data)
+                return EpisodeStart(grasp, center, pregrasp_pose(grasp, NEAR_PREGRASP), outcome)
+        return reasons
+
+    def _pregrasp(
+        self,
+        data: mujoco.MjData,
+        ik_data: mujoco.MjData,
+        grasp: GraspPose,
+        center: np.ndarray,
+        q: np.ndarray,
+    ) -> np.ndarray | str:
+        """Arm joints 5 cm before `grasp` (IK from `q` along the line from 10 cm), or why not."""
+        scene, ids = self.scene, self.scene.ids
+        line = np.linspace(FAR_PREGRASP, NEAR_PREGRASP, LINE_WAYPOINTS)
+        for i, distance in enumerate(line):  # a cold start is screened; the rest warm-start
+            q = self._reach(ik_data, pregrasp_pose(grasp, float(distance)), q, screen=i == 0)
             if q is None:
                 return f"no IK solution {distance * 100:.0f} cm before the grasp"
         data.qpos[ids.arm_qpos] = q
         data.ctrl[ids.arm_actuators] = q
         data.qvel[:] = 0.0
-        self._gaze(data, np.asarray(center, dtype=np.float64))
+        self._gaze(data, center)
         mujoco.mj_forward(scene.model, data)
         if _touches_object(scene, data):
             return "the hand touches the object at the pregrasp pose"
-        mujoco.mj_step(scene.model, data, nstep=HOLD_STEPS)
-        mujoco.mj_forward(scene.model, data)
-        start = pregrasp_pose(grasp, NEAR_PREGRASP)
-        return EpisodeStart(grasp, np.asarray(center, dtype=np.float64), start, q)
+        return q
 
     def start(
         self,
@@ -143,14 +198,14 @@ class EpisodeStarter:
         max_attempts: int,
     ) -> EpisodeStart:
         """Place, settle, plan and pre-grasp; PlanningError after `max_attempts` failed tries."""
-        reasons = []
+        reasons: set[str] = set()
         for _ in range(max_attempts):
             outcome = self._try(data, ik_data, rng, asset)
             if isinstance(outcome, EpisodeStart):
                 return outcome
-            reasons.append(outcome)
+            reasons |= outcome
         raise PlanningError(
             f"no grasp for object {asset.name!r} after {max_attempts} placements "
-            f"({'; '.join(sorted(set(reasons)))}); widen the placement ranges or raise "
+            f"({'; '.join(sorted(reasons))}); widen the placement ranges or raise "
             "max_reset_attempts"
         )

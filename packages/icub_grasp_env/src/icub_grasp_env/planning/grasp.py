@@ -7,6 +7,7 @@ right side is towards +y; objects lie on a table in front of it (x < 0).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -110,6 +111,12 @@ def _cone_cost(dirs: np.ndarray, cones: tuple[ApproachCone, ...]) -> np.ndarray:
     return cost
 
 
+def _cos_angles(rotations: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Cosines of the angles of the rotations (..., 3, 3) from `reference`: (tr(A^T B) - 1) / 2."""
+    cos = 0.5 * (np.einsum("...ij,ij->...", rotations, reference) - 1.0)
+    return np.clip(cos, -1.0, 1.0)
+
+
 def _approach_directions(
     sq: Superquadric, cones: tuple[ApproachCone, ...], n: int, rng: np.random.Generator
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -131,7 +138,7 @@ def _hand_rotations(
     return world_basis @ hand_basis.T
 
 
-def plan_grasp(
+def plan_grasps(
     sq: Superquadric,
     *,
     table_height: float,
@@ -147,8 +154,10 @@ def plan_grasp(
     n_rolls: int = 12,
     weights: GraspScoreWeights = GraspScoreWeights(),
     rng: np.random.Generator | None = None,
-) -> GraspPose | None:
-    """The best-scoring hand pose that grasps `sq`, or None when no candidate is feasible.
+    max_candidates: int = 1,
+    min_separation_deg: float = 20.0,
+) -> list[GraspPose]:
+    """Up to `max_candidates` feasible hand poses that grasp `sq`, best score first (none: []).
 
     Hand frame: `approach_axis` is its axis from the palm towards the object, `finger_axis` the
     one along the fingers (wrist to fingertips); both signed axis names ("+z", "-x", ...).
@@ -161,8 +170,12 @@ def plan_grasp(
     `table_margin` above `table_height`. Best: the highest score, minus the weighted sum of the
     GraspScoreWeights terms (facing the surface squarely, a narrow width for the fingers to wrap,
     with `max_width` (m) scoring 1, close to a cone axis, fingers along `finger_direction`, a
-    small standoff).
+    small standoff). After the best, each next pose is the best one whose orientation is at least
+    `min_separation_deg` from every pose already taken, so a caller whose arm cannot reach one
+    finds a different hand orientation next (the first is `plan_grasp`'s pose).
     """
+    if max_candidates < 1:
+        raise ValueError(f"max_candidates must be at least 1, got {max_candidates}")
     if not cones:
         raise ValueError("cones is empty: give at least one ApproachCone")
     if not standoffs or min(standoffs) < 0.0:
@@ -206,9 +219,6 @@ def plan_grasp(
     with np.errstate(over="ignore"):
         clear = (sq.inside_outside(points) >= 1.0) & (points[:, 2] >= table_height + table_margin)
     feasible = clear.reshape((*positions.shape[:3], len(hand_points))).all(axis=3)
-    if not feasible.any():
-        return None
-
     cost = (
         weights.normal * normal_cost[:, None, None]
         + weights.width * width_cost[:, :, None]
@@ -216,7 +226,33 @@ def plan_grasp(
         + weights.finger * finger_cost[:, :, None]
         + weights.standoff * (standoff / max(standoff.max(), 1e-9))[None, None, :]
     )
-    m, k, s = np.unravel_index(int(np.argmin(np.where(feasible, cost, np.inf))), cost.shape)
-    return GraspPose(
-        positions[m, k, s].copy(), rotations[m, k].copy(), -float(cost[m, k, s]), approach_axis
-    )
+    cost = np.where(feasible, cost, np.inf)
+    best_standoff = np.argmin(cost, axis=2).ravel()  # (M K): the first of equal costs
+    remaining = np.min(cost, axis=2).ravel()  # per orientation; inf once taken or too close
+    flat_rotations = rotations.reshape(-1, 3, 3)
+    cos_separation = np.cos(np.deg2rad(min_separation_deg))
+    grasps: list[GraspPose] = []
+    while len(grasps) < max_candidates:
+        i = int(np.argmin(remaining))  # the first of equal costs, as a flat argmin
+        if not np.isfinite(remaining[i]):
+            break
+        m, k, s = *np.unravel_index(i, cost.shape[:2]), best_standoff[i]
+        grasps.append(
+            GraspPose(
+                positions[m, k, s].copy(),
+                rotations[m, k].copy(),
+                -float(cost[m, k, s]),
+                approach_axis,
+            )
+        )
+        remaining[_cos_angles(flat_rotations, rotations[m, k]) > cos_separation] = np.inf
+    return grasps
+
+
+def plan_grasp(sq: Superquadric, **options: Any) -> GraspPose | None:
+    """The best-scoring hand pose that grasps `sq`, or None when no candidate is feasible.
+
+    Takes the keyword arguments of `plan_grasps` (but `max_candidates`); see it for the model.
+    """
+    grasps = plan_grasps(sq, **options)
+    return grasps[0] if grasps else None

@@ -1,0 +1,79 @@
+"""The reset's grasp fallbacks: the next candidate when the arm cannot reach one, and the rate
+at which one placement gives an episode start."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from icub_grasp_env.envs import ICubGraspEnv
+from icub_grasp_env.envs.grasp_planners import SuperquadricPlanner
+from icub_grasp_env.errors import PlanningError
+from icub_grasp_env.planning import GraspPose
+
+OBJ = "tomato_soup_can"
+OUT_OF_REACH = np.array([0.0, 0.0, 1.5])  # m above a planned grasp: beyond the arm
+
+
+def _lifted(grasp: GraspPose) -> GraspPose:
+    """The same hand orientation 1.5 m higher, where no arm posture puts the hand."""
+    return GraspPose(grasp.position + OUT_OF_REACH, grasp.rotation, grasp.score)
+
+
+class _UnreachableFirst:
+    """The superquadric planner's candidates behind `n_unreachable` poses out of reach."""
+
+    def __init__(self, n_unreachable: int, keep_reachable: bool = True):
+        self._inner = SuperquadricPlanner()
+        self.n_unreachable, self.keep_reachable = n_unreachable, keep_reachable
+
+    def plan(self, points, table_height, rng):
+        planned = self.plan_candidates(points, table_height, rng)
+        return planned[0][0], planned[1]
+
+    def plan_candidates(self, points, table_height, rng):
+        grasps, centre = self._inner.plan_candidates(points, table_height, rng)
+        far = [_lifted(g) for g in grasps[: self.n_unreachable]]
+        return far + (grasps if self.keep_reachable else []), centre
+
+
+def test_an_unreachable_best_grasp_falls_back_to_the_next_candidate():
+    plain = ICubGraspEnv(obj=OBJ, max_reset_attempts=1)
+    fallback = ICubGraspEnv(obj=OBJ, grasp_planner=_UnreachableFirst(2), max_reset_attempts=1)
+    for seed in (0, 1):
+        obs_plain, _ = plain.reset(seed=seed)
+        obs_fallback, _ = fallback.reset(seed=seed)
+        # same placement and plan: the start is the plain env's, bit for bit
+        np.testing.assert_array_equal(fallback.grasp_pose.position, plain.grasp_pose.position)
+        for key in obs_plain:
+            np.testing.assert_array_equal(obs_fallback[key], obs_plain[key])
+    plain.close()
+    fallback.close()
+
+
+def test_only_unreachable_grasps_raise_the_planning_error_with_the_reason():
+    planner = _UnreachableFirst(3, keep_reachable=False)
+    env = ICubGraspEnv(obj=OBJ, grasp_planner=planner, max_reset_attempts=2)
+    with pytest.raises(
+        PlanningError,
+        match=rf"'{OBJ}' after 2 placements \(no IK solution 10 cm before the grasp\)",
+    ):
+        env.reset(seed=0)
+    env.close()
+
+
+SEEDS = 20
+
+
+@pytest.mark.parametrize("obj", ["mustard_bottle", "power_drill"])
+def test_one_placement_gives_an_episode_start_for_95_percent_of_seeds(obj):
+    # two of the objects whose best grasp the arm often cannot reach (about half the seeds)
+    env = ICubGraspEnv(obj=obj, max_reset_attempts=1)
+    failures = []
+    for seed in range(SEEDS):
+        try:
+            env.reset(seed=seed)
+        except PlanningError as error:
+            failures.append((seed, str(error)))
+    env.close()
+    print(f"{obj}: {SEEDS - len(failures)}/{SEEDS} single-placement resets succeed")
+    assert len(failures) <= SEEDS // 20, failures
