@@ -10,23 +10,6 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
-def _import_real_packages() -> None:
-    """Import the installed packages before pytest's path entry for tests/ shadows them."""
-    import importlib
-    import sys
-
-    here = str(Path(__file__).resolve().parent)
-    saved = list(sys.path)
-    sys.path[:] = [p for p in sys.path if str(Path(p or ".").resolve()) != here]
-    try:
-        for name in ("asset_convert", "icub_grasp_env", "resprect_agent"):
-            importlib.import_module(name)
-    finally:
-        sys.path[:] = saved
-
-
-_import_real_packages()
-
 YCB_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "ycb"
 
 

@@ -30,10 +30,9 @@ class EnvSpec:
 
 
 def register_icub() -> None:
-    """Register the ICubGrasp ids (by the registration module itself: under pytest, the package
-    name can resolve to a test folder, whose import would run no registration)."""
+    """Register the ICubGrasp ids: importing `icub_grasp_env` does it (absent package: nothing)."""
     with contextlib.suppress(ImportError):
-        importlib.import_module("icub_grasp_env.registration").register_all()
+        importlib.import_module("icub_grasp_env")
 
 
 def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.Env:

@@ -16,7 +16,7 @@ from icub_grasp_env.envs.camera import HeadCamera
 from icub_grasp_env.envs.contacts import FingertipTouch
 from icub_grasp_env.envs.grasp_planners import GraspPlanner
 from icub_grasp_env.envs.observation import OBS_MODES, FrameHistory, observation_space
-from icub_grasp_env.envs.placement import Placement
+from icub_grasp_env.envs.placement import RESTING_POSE_MODES, Placement
 from icub_grasp_env.envs.pose import matrix_to_ypr, ypr_to_quat
 from icub_grasp_env.envs.reset import EpisodeStart, EpisodeStarter
 from icub_grasp_env.envs.reward import approach_axis_distance, step_reward
@@ -95,7 +95,8 @@ class ICubGraspEnv(gym.Env):
 
     ## Starting State
 
-    The object in one of its resting poses, yaw uniform in [0, 2 pi), x and y uniform in
+    The object in its first resting pose (standing as modelled; `resting_pose="any"`: one of its
+    stable resting poses, uniformly), yaw uniform in [0, 2 pi), x and y uniform in
     `object_x_range`, `object_y_range`, settled; the hand open (thumb opposed) 5 cm before the
     planned grasp pose. Placements without a grasp or an IK solution are redrawn, at most
     `max_reset_attempts` times, then `PlanningError`.
@@ -115,8 +116,9 @@ class ICubGraspEnv(gym.Env):
     or a `GraspPlanner`), `obs_mode` (`"state"`, `"pixels"`), `privileged` (False),
     `max_episode_steps` (2000), `render_mode` (None, `"rgb_array"`, `"human"`), `image_size`
     ((224, 224), pixel observations), `object_x_range`, `object_y_range` (world metres; default
-    `OBJECT_AREA`), `max_reset_attempts` (10). Through `gym.make`, `max_episode_steps` is the
-    TimeLimit wrapper's (truncation without the -1); pass it to the class for the env's own limit.
+    `OBJECT_AREA`), `max_reset_attempts` (10), `resting_pose` (`"first"`, `"any"`). Through
+    `gym.make`, `max_episode_steps` is the TimeLimit wrapper's (truncation without the -1); pass it
+    to the class for the env's own limit.
 
     ## Vectorised use
 
@@ -142,8 +144,10 @@ class ICubGraspEnv(gym.Env):
         object_x_range: tuple[float, float] = OBJECT_AREA["x"],
         object_y_range: tuple[float, float] = OBJECT_AREA["y"],
         max_reset_attempts: int = 10,
+        resting_pose: str = "first",
     ):
         arguments.choice("obs_mode", obs_mode, OBS_MODES)
+        arguments.choice("resting_pose", resting_pose, RESTING_POSE_MODES)
         self.obs_mode, self.render_mode = obs_mode, arguments.render_mode(render_mode)
         self.privileged = arguments.flag("privileged", privileged)
         self.max_episode_steps = arguments.positive_int("max_episode_steps", max_episode_steps)
@@ -154,6 +158,7 @@ class ICubGraspEnv(gym.Env):
             arguments.band("object_x_range", object_x_range, TABLE_X),
             arguments.band("object_y_range", object_y_range, TABLE_Y),
             TABLE_TOP_Z,
+            resting_pose,
         )
         self.object_names = arguments.object_choices(obj)
         self._assets: dict[str, ObjectAsset] = {}

@@ -9,6 +9,9 @@ import mujoco
 import numpy as np
 
 CLEARANCE = 0.002  # m between the table and the object's lowest point when it is put down
+RESTING_POSE_MODES = ("first", "any")
+"""`first`: the library's first resting pose (the object standing as modelled, where that is
+stable), as the paper's objects stand; `any`: a uniform draw over the stable resting poses."""
 
 
 def yaw_quat(yaw: float) -> np.ndarray:
@@ -18,11 +21,12 @@ def yaw_quat(yaw: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Placement:
-    """Uniform x and y bands (world, m) and the table top height where objects are put down."""
+    """Uniform x and y bands (world, m), the table top height, and which resting poses to use."""
 
     x_range: tuple[float, float]
     y_range: tuple[float, float]
     table_height: float
+    resting_pose: str = "first"
 
     def sample(
         self,
@@ -30,8 +34,8 @@ class Placement:
         resting_poses: Sequence[np.ndarray],
         resting_heights: Sequence[float],
     ) -> np.ndarray:
-        """Free-joint qpos (7): a resting pose (uniform) turned by a uniform yaw, on the table."""
-        pose = int(rng.integers(len(resting_poses)))
+        """Free-joint qpos (7): a resting pose turned by a uniform yaw, on the table."""
+        pose = 0 if self.resting_pose == "first" else int(rng.integers(len(resting_poses)))
         quat = np.empty(4)
         mujoco.mju_mulQuat(quat, yaw_quat(rng.uniform(0.0, 2.0 * np.pi)), resting_poses[pose])
         x, y = rng.uniform(*self.x_range), rng.uniform(*self.y_range)

@@ -9,6 +9,7 @@ from icub_grasp_env.planning.grasp import (
     GraspScoreWeights,
     axis_vector,
     plan_grasp,
+    plan_grasps,
     pregrasp_pose,
 )
 from icub_grasp_env.planning.ik import IKResult, IKSolver, solve_ik
@@ -30,6 +31,7 @@ __all__ = [
     "depth_to_points",
     "fit_superquadric",
     "plan_grasp",
+    "plan_grasps",
     "pregrasp_pose",
     "segmentation_mask",
     "solve_ik",

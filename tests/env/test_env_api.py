@@ -12,12 +12,6 @@ from gymnasium.utils.env_checker import check_env
 from icub_grasp_env.envs import ICubGraspEnv, SuperquadricPlanner
 from icub_grasp_env.errors import PlanningError
 from icub_grasp_env.objects import object_sets
-from icub_grasp_env.registration import register_all
-
-# Under pytest's default import mode this folder (tests/icub_grasp_env) shadows the package's
-# top-level `icub_grasp_env`, whose import registers the ids; register them explicitly here and
-# test the user's import forms in a fresh interpreter.
-register_all()
 
 OBJ = "tomato_soup_can"
 USER_SCRIPT = f"""
@@ -143,7 +137,6 @@ def test_named_set_draws_from_the_set():
 
 
 def _make() -> gym.Env:
-    register_all()  # in a spawned worker too
     return gym.make("ICubGrasp-v0", obj=OBJ)
 
 
