@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import asdict
+from functools import cache
 from pathlib import Path
 
+import asset_convert.objects
 from asset_convert.objects.manifest import is_current, read_manifest
 from asset_convert.objects.options import ConvertOptions
 from asset_convert.objects.pipeline import convert_object
@@ -34,10 +36,22 @@ def is_builtin(name: str) -> bool:
     return name in PROXY_NAMES or is_procedural(name)
 
 
+@cache
+def _code_digest() -> str:
+    """sha256 over the sources of the conversion pipeline and the built-in shape generators, so a
+    changed pipeline (collision, resting poses) rebuilds cached objects instead of reusing them."""
+    digest = hashlib.sha256()
+    for package in (Path(asset_convert.objects.__file__).parent, Path(__file__).parent):
+        for path in sorted(package.rglob("*.py")):
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
 def _definition(name: str) -> str:
-    """The hash of everything that defines built-in `name` (its SPEC row or procedural draw)."""
+    """The hash of everything that defines built-in `name` (its row or draw, and the code)."""
     row = asdict(proxy_row(name)) if name in PROXY_NAMES else asdict(procedural_shape(name))
-    return hashlib.sha256(f"builtin-v{BUILTIN_VERSION}:{row!r}".encode()).hexdigest()
+    key = f"builtin-v{BUILTIN_VERSION}:{_code_digest()}:{row!r}"
+    return hashlib.sha256(key.encode()).hexdigest()
 
 
 def _prepared(name: str) -> PreparedObject:
