@@ -15,7 +15,6 @@ from icub_grasp_env.envs.gaze import look_at
 from icub_grasp_env.envs.grasp_planners import GraspPlanner, grasp_candidates
 from icub_grasp_env.envs.placement import Placement
 from icub_grasp_env.envs.scene import Scene
-from icub_grasp_env.envs.termination import IK_TOLERANCE
 from icub_grasp_env.errors import PlanningError
 from icub_grasp_env.objects import ObjectAsset
 from icub_grasp_env.planning import GraspPose, IKSolver, pregrasp_pose
@@ -29,6 +28,7 @@ SETTLE_SPEED = 0.01  # m/s and rad/s below which the object is at rest
 HOLD_STEPS = 20  # physics steps that let the arm's position servos take the pregrasp posture
 MIN_POINTS = 30  # fewer object pixels than this: the camera does not see the object
 RESET_IK_ITERS = 200
+START_TOLERANCE = 0.01  # m: the pregrasp IK must be this close, or the first steps' IK fails
 SCREEN_ITERS = 50  # IK iterations after which a target still SCREEN_ERROR away is given up
 SCREEN_ERROR = 0.08  # m; of the targets that far after 50 iterations, next to none get in reach
 IK_STARTS: tuple[dict[str, float], ...] = (
@@ -121,10 +121,10 @@ class EpisodeStarter:
         if screen:
             result = self.ik.solve(ik_data, pose.position, pose.rotation, q, max_iters=SCREEN_ITERS)
             if result.converged or result.pos_error > SCREEN_ERROR:
-                return result.qpos if result.pos_error <= IK_TOLERANCE else None
+                return result.qpos if result.pos_error <= START_TOLERANCE else None
             q, iters = result.qpos, RESET_IK_ITERS - SCREEN_ITERS
         result = self.ik.solve(ik_data, pose.position, pose.rotation, q, max_iters=iters)
-        return result.qpos if result.pos_error <= IK_TOLERANCE else None
+        return result.qpos if result.pos_error <= START_TOLERANCE else None
 
     def _try(
         self,
