@@ -27,7 +27,7 @@ class _FakeTask:
 
 def test_policy_phases_approach_close_lift():
     task = _FakeTask()
-    policy = DemonstrationPolicy(approach_steps=50, close_steps=500)
+    policy = DemonstrationPolicy(approach_steps=50, close_steps=500, approach_past=0.02)
     policy.reset(task)
     motors = np.full(9, 0.01)
     motors[1] = 1.5708  # thumb opposed
@@ -47,7 +47,7 @@ def test_policy_phases_approach_close_lift():
             np.testing.assert_allclose(scaled[:3], [0.0, 0.0, 0.002])  # lift 2 mm per step
         motors = mapping.finger_targets(scaled, motors)  # a hand that reaches its targets
         targets.append(motors.copy())
-    np.testing.assert_allclose(moved, [0.0, -0.05, 0.0], atol=1e-9)  # along the grasp line
+    np.testing.assert_allclose(moved, [0.0, -0.07, 0.0], atol=1e-9)  # the grasp line, 2 cm past
     targets = np.array(targets)
     assert np.all(np.diff(targets[50:550, 2:], axis=0) >= -1e-12)  # ramps only close
     np.testing.assert_allclose(targets[549, 2:], TOP[2:], atol=1e-9)  # closed after 500 steps

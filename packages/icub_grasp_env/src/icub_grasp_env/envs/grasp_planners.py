@@ -24,11 +24,14 @@ RIGHT_HAND_POINTS = np.array(
 )
 """Points of the open right hand in its r_hand_dh_frame (m): none may enter the object."""
 
-GRASP_OFFSET = (0.025, -0.03, 0.0)
-"""Where the object centre sits in the hand frame at the grasp, off the approach axis: 4 cm along
+GRASP_OFFSET = (0.03, -0.03, 0.0)
+"""Where the object centre sits in the hand frame at the grasp, off the approach axis: 4.5 cm along
 the fingers from the opposed thumb (hand x = -0.015, y = -0.03 m), so the thumb passes beside the
-object, not into it, and the curling fingers press it against the thumb (chosen by trials of the
-scripted demonstrations)."""
+object, not into it, and the curling fingers press it against the thumb. Chosen by the scripted
+demonstrations (demonstrations.py defaults) on seeds 0-19, lifts of 20 for the built-in sugar box
+/ tomato soup can / mustard bottle: x = 0.025 gave 10 / 17 / 13 (the thumb knocks the box over
+on the approach), 0.03 gave 12 / 19 / 12, 0.035 gave 14 / 20 / 10 but leaves the arm no reachable
+grasp of the power drill in 2 of 20 single-placement resets (test_env_reset allows 1)."""
 
 ICUB_RIGHT_HAND: dict[str, Any] = {
     "cones": DEFAULT_CONES,  # right hand (robot right = +y) moving along -y, or front-top
