@@ -67,3 +67,11 @@ class BasePolicy:
         """The base action (the actor's mean) for one env observation."""
         x = torch.as_tensor(self.flatten(obs), device=self.device).unsqueeze(0)
         return self.actor(x)[2][0].cpu().numpy()
+
+
+def base_policy_for(env: gym.Env, contents: dict[str, Any], device: torch.device) -> BasePolicy:
+    """The frozen base policy of a base checkpoint, after checking it fits `env`'s spaces."""
+    check_spaces(
+        contents["spaces"], ObsFlattener(env.observation_space), env.action_space, "base checkpoint"
+    )
+    return BasePolicy(contents, device)

@@ -6,9 +6,8 @@ from typing import Any
 
 import gymnasium as gym
 
-from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.methods.base import Context, Method
-from resprect_agent.methods.base_policy import BasePolicy, check_spaces
+from resprect_agent.methods.base_policy import base_policy_for
 from resprect_agent.methods.residual_wrapper import ResidualActionWrapper
 
 
@@ -21,13 +20,7 @@ class ResidualMethod(Method):
     def wrap_env(self, env: gym.Env, ctx: Context) -> gym.Env:
         """Wrap so observations carry the frozen base action and actions are residuals."""
         assert ctx.base is not None
-        check_spaces(
-            ctx.base["spaces"],
-            ObsFlattener(env.observation_space),
-            env.action_space,
-            "base checkpoint",
-        )
-        return ResidualActionWrapper(env, BasePolicy(ctx.base, ctx.device))
+        return ResidualActionWrapper(env, base_policy_for(env, ctx.base, ctx.device))
 
     def base_record(self, env: gym.Env, ctx: Context) -> dict[str, Any] | None:
         """The frozen base actor, so the checkpoint is evaluable on its own."""
