@@ -99,6 +99,6 @@ def band(name: str, value, within: tuple[float, float]) -> tuple[float, float]:
     ):
         return float(value[0]), float(value[1])
     raise InvalidArgumentError(
-        f"{name}={value!r} must be (low, high) with {within[0]} <= low <= high <= {within[1]} "
+        f"{name}={value!r} must be (low, high) with {within[0]:g} <= low <= high <= {within[1]:g} "
         "(world metres on the table)"
     )
