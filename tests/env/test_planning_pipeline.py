@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
+from camera_images import render_depth_and_segmentation
 from icub_grasp_env.planning import (
     DEFAULT_CONES,
     depth_to_points,
@@ -32,21 +32,8 @@ SCENE = f"""
 @pytest.fixture(scope="module")
 def cloud():
     """The box's world points seen by the head camera, and the box's true centre."""
-    model = mujoco.MjModel.from_xml_string(SCENE)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    try:
-        renderer = mujoco.Renderer(model, 240, 320)
-    except Exception as error:  # no OpenGL context on this machine
-        pytest.skip(f"offscreen rendering unavailable ({error}); set MUJOCO_GL=egl or osmesa")
-    renderer.enable_depth_rendering()
-    renderer.update_scene(data, camera="head")
-    depth = renderer.render().copy()
-    renderer.disable_depth_rendering()
-    renderer.enable_segmentation_rendering()
-    renderer.update_scene(data, camera="head")
-    mask = segmentation_mask(renderer.render(), [model.geom("box").id])
-    renderer.close()
+    model, data, depth, seg = render_depth_and_segmentation(SCENE, "head")
+    mask = segmentation_mask(seg, [model.geom("box").id])
     cam = model.camera("head").id
     points = depth_to_points(
         depth, mask, model.cam_fovy[cam], data.cam_xpos[cam], data.cam_xmat[cam]

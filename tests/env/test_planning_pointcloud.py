@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
+from camera_images import render_depth_and_segmentation
 from icub_grasp_env.planning import depth_to_points, segmentation_mask
 
 SCENE = """
@@ -24,22 +24,7 @@ SCENE = """
 @pytest.fixture(scope="module")
 def rendered():
     """Model, data, depth and segmentation images of the test scene (skips without GL)."""
-    model = mujoco.MjModel.from_xml_string(SCENE)
-    data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    try:
-        renderer = mujoco.Renderer(model, 240, 320)
-    except Exception as error:  # no OpenGL context on this machine
-        pytest.skip(f"offscreen rendering unavailable ({error}); set MUJOCO_GL=egl or osmesa")
-    renderer.enable_depth_rendering()
-    renderer.update_scene(data, camera="eye")
-    depth = renderer.render().copy()
-    renderer.disable_depth_rendering()
-    renderer.enable_segmentation_rendering()
-    renderer.update_scene(data, camera="eye")
-    seg = renderer.render().copy()
-    renderer.close()
-    return model, data, depth, seg
+    return render_depth_and_segmentation(SCENE, "eye")
 
 
 def _points(rendered, geom: str) -> np.ndarray:
