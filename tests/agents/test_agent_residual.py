@@ -50,9 +50,16 @@ def hand_batch(n: int = 16) -> Batch:
     return Batch(obs, actions, torch.randn(n, generator=g), next_obs, torch.zeros(n))
 
 
-def record_inputs(module: torch.nn.Module) -> list[torch.Tensor]:
+def record_inputs(critic) -> list[torch.Tensor]:
+    """Record every input the update feeds to this critic's ``q`` (what its networks see)."""
     seen: list[torch.Tensor] = []
-    module.register_forward_pre_hook(lambda m, args: seen.append(args[0].detach().clone()))
+    q = critic.q
+
+    def recording(x: torch.Tensor, *args):
+        seen.append(x.detach().clone())
+        return q(x, *args)
+
+    critic.q = recording
     return seen
 
 

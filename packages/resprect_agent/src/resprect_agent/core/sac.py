@@ -6,15 +6,14 @@ RESPRECT, the total action clip(base + residual) instead of the actor's own outp
 
 from __future__ import annotations
 
-import contextlib
 import copy
 import math
 
 import numpy as np
 import torch
-import torch.nn.functional as F
 
 from resprect_agent.config import Config
+from resprect_agent.core.adam import FusedAdam
 from resprect_agent.core.buffer import Batch, ReplayBuffer
 from resprect_agent.core.networks import Actor, TwinCritic
 
@@ -47,9 +46,23 @@ class CriticInputs:
     def __call__(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """cat(critic observation, critic action) for a batch."""
         critic_obs = obs if self.obs_index is None else obs[:, self.obs_index]
-        if self.base_index is not None:
-            action = torch.clamp(obs[:, self.base_index] + action, self.low, self.high)
-        return torch.cat([critic_obs, action], dim=-1)
+        return torch.cat([critic_obs, self._critic_action(obs, action)], dim=-1)
+
+    def action_grad(
+        self, obs: torch.Tensor, action: torch.Tensor, grad_critic_action: torch.Tensor
+    ) -> torch.Tensor:
+        """d/d(actor action) from d/d(critic action): zero where the total action is clipped."""
+        if self.base_index is None:
+            return grad_critic_action
+        total = obs[:, self.base_index] + action
+        inside = (total >= self.low) & (total <= self.high)  # as torch.clamp's own gradient
+        return grad_critic_action * inside
+
+    def _critic_action(self, obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """The actor's action, or the total action clip(base + action) with a base."""
+        if self.base_index is None:
+            return action
+        return torch.clamp(obs[:, self.base_index] + action, self.low, self.high)
 
 
 class SAC:
@@ -94,14 +107,13 @@ class SAC:
 
     def _adam(self, params) -> torch.optim.Adam:
         """Adam at the config's learning rate, fused when asked."""
-        fused = self.config.fused_adam or None
-        return torch.optim.Adam(params, lr=self.config.learning_rate, fused=fused)
+        if self.config.fused_adam:
+            return FusedAdam(params, lr=self.config.learning_rate)
+        return torch.optim.Adam(params, lr=self.config.learning_rate)
 
-    def _autocast(self) -> contextlib.AbstractContextManager:
-        """bf16 autocast when the config asks for it, a no-op context otherwise."""
-        if not self.config.bf16:
-            return contextlib.nullcontext()
-        return torch.autocast(self.device.type, dtype=torch.bfloat16)
+    def _dtype(self) -> torch.dtype:
+        """The networks' compute dtype: bfloat16 when the config asks for it."""
+        return torch.bfloat16 if self.config.bf16 else torch.float32
 
     def reset_entropy(self) -> None:
         """Entropy coefficient back to ``ent_coef_init`` with a fresh optimiser."""
@@ -113,51 +125,53 @@ class SAC:
     def act(self, obs: np.ndarray, deterministic: bool = False) -> np.ndarray:
         """The actor's action for one flat observation."""
         x = torch.as_tensor(obs, dtype=torch.float32, device=self.device).unsqueeze(0)
-        with self._autocast():
-            sample, _, mean = self.actor(x)
-        return (mean if deterministic else sample)[0].float().cpu().numpy()
+        sample, _, mean = self.actor(x)
+        return (mean if deterministic else sample)[0].cpu().numpy()
 
+    @torch.no_grad()
     def update(self, batch: Batch) -> dict[str, torch.Tensor]:
-        """One gradient step of critics, actor and alpha, then polyak-average the targets."""
-        alpha = self.log_alpha.detach().exp()
-        with self._autocast():
-            with torch.no_grad():
-                next_action, next_log_prob = self.actor.sample(batch.next_obs)
-                next_q = self.critic_target(self.critic_inputs(batch.next_obs, next_action))
-                soft_next = next_q.min(0).values - alpha * next_log_prob
-                target = batch.rewards + self.config.gamma * (1 - batch.terminated) * soft_next
-            # the actor's forward for its loss, here so that autocast casts its weights once;
-            # the actor does not change before its own step
-            action, log_prob = self.actor.sample(batch.obs)
-            q = self.critic(self.critic_inputs(batch.obs, batch.actions))
-        # the sum over the critics of each one's mean squared TD error, as one fused op
-        critic_loss = q.shape[0] * F.mse_loss(q, target.expand_as(q))
-        self.critic_optimizer.zero_grad(set_to_none=True)
-        critic_loss.backward()
+        """One gradient step of critics, actor and alpha, then polyak-average the targets.
+
+        The gradients are written by the networks' hand-written backward (core.dense), each
+        equal to what autograd would give for the losses named below (tests/agents check it).
+        """
+        dtype, n = self._dtype(), batch.obs.shape[0]
+        alpha = self.log_alpha.exp()
+        next_action, next_log_prob, _ = self.actor.sample(batch.next_obs, dtype)
+        next_q, _ = self.critic_target.q(self.critic_inputs(batch.next_obs, next_action), dtype)
+        soft_next = next_q.min(0).values - alpha * next_log_prob
+        target = batch.rewards + self.config.gamma * (1 - batch.terminated) * soft_next
+
+        # critic loss: the sum over the critics of each one's mean squared TD error
+        q, tapes = self.critic.q(self.critic_inputs(batch.obs, batch.actions), dtype)
+        td = q - target
+        critic_loss = td.square().mean(1).sum()
+        self.critic.backward_params(tapes, td * (2.0 / n))
         self.critic_optimizer.step()
 
-        with self._autocast():  # a new autocast context: the critics' weights just changed
-            q_pi = self.critic(self.critic_inputs(batch.obs, action)).min(0).values
+        # actor loss: mean(alpha log_prob - min Q(s, a~pi)) through the just-updated critics;
+        # alpha loss: -mean(log_alpha (log_prob + target entropy))
+        action, log_prob, actor_tape = self.actor.sample(batch.obs, dtype)
+        _, tapes = self.critic.q(self.critic_inputs(batch.obs, action), dtype)
+        q_pi, grad_critic_action = self.critic.input_grad_of_min(tapes, -1.0 / n, action.shape[1])
+        grad_action = self.critic_inputs.action_grad(batch.obs, action, grad_critic_action)
+        self.actor.backward(actor_tape, grad_action, alpha / n)
         actor_loss = (alpha * log_prob - q_pi).mean()
-        alpha_loss = -(self.log_alpha * (log_prob.detach() + self.target_entropy)).mean()
-        self.actor_optimizer.zero_grad(set_to_none=True)
-        self.alpha_optimizer.zero_grad(set_to_none=True)
-        # one backward for both losses (disjoint parameters); ``inputs`` leaves the critics'
-        # weight gradients uncomputed: the actor loss needs d/d(action) through them only
-        (actor_loss + alpha_loss).backward(inputs=self._actor_alpha_params)
+        entropy_gap = log_prob.mean() + self.target_entropy
+        self.log_alpha.grad = -entropy_gap
+        alpha_loss = -self.log_alpha * entropy_gap
         self.actor_optimizer.step()
         self.alpha_optimizer.step()
 
-        with torch.no_grad():
-            torch._foreach_lerp_(self._polyak_pairs[0], self._polyak_pairs[1], self.config.tau)
+        torch._foreach_lerp_(self._polyak_pairs[0], self._polyak_pairs[1], self.config.tau)
         self.updates += 1
         return {
-            "critic_loss": critic_loss.detach(),
-            "actor_loss": actor_loss.detach(),
-            "alpha_loss": alpha_loss.detach(),
+            "critic_loss": critic_loss,
+            "actor_loss": actor_loss,
+            "alpha_loss": alpha_loss,
             "alpha": alpha,
-            "q": q.detach().mean(),
-            "entropy": -log_prob.detach().mean(),
+            "q": q.mean(),
+            "entropy": -log_prob.mean(),
         }
 
     def train(self, buffer: ReplayBuffer, gradient_steps: int) -> dict[str, torch.Tensor]:

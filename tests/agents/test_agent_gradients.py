@@ -1,0 +1,164 @@
+"""The hand-written backward of the SAC update gives autograd's gradients, and FusedAdam torch's."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+import torch
+from resprect_agent.config import Config
+from resprect_agent.core import dense
+from resprect_agent.core.adam import FusedAdam
+from resprect_agent.core.buffer import Batch
+from resprect_agent.core.networks import Actor, mlp
+from resprect_agent.core.sac import SAC
+
+CPU = torch.device("cpu")
+CLOSE = {"rtol": 1e-4, "atol": 1e-6}
+
+
+def grads(params) -> list[torch.Tensor]:
+    """Copies of the parameters' gradients, which are then cleared for a reference backward."""
+    params = list(params)
+    copies = [p.grad.clone() for p in params]
+    for p in params:
+        p.grad = None
+    return copies
+
+
+@pytest.mark.parametrize("relu_out", [False, True])
+def test_dense_backward_matches_autograd(relu_out: bool) -> None:
+    torch.manual_seed(0)
+    net = mlp(5, (16, 12), 3)
+    layers = dense.linears(net)
+    x, g = torch.randn(9, 5), torch.randn(9, 3)
+    with torch.no_grad():
+        out, tape = dense.forward(layers, x, torch.float32, relu_out)
+        input_grad = dense.backward(layers, tape, g, relu_out, input_cols=slice(2, None))
+    mine = grads(net.parameters())
+    x_ref = x.clone().requires_grad_(True)
+    ref = net(x_ref)
+    ref = torch.relu(ref) if relu_out else ref
+    torch.testing.assert_close(out, ref.detach())
+    ref.backward(g)
+    for a, b in zip(mine, net.parameters(), strict=True):
+        torch.testing.assert_close(a, b.grad, **CLOSE)
+    torch.testing.assert_close(input_grad, x_ref.grad[:, 2:], **CLOSE)
+
+
+def test_actor_backward_matches_autograd() -> None:
+    torch.manual_seed(0)
+    actor = Actor(4, -2 * torch.ones(3), torch.tensor([2.0, 1.0, 0.5]), (16, 16))
+    obs, grad_action, grad_log_prob = torch.randn(7, 4), torch.randn(7, 3), 0.3
+    torch.manual_seed(1)
+    with torch.no_grad():
+        _, _, tape = actor.sample(obs)
+        actor.backward(tape, grad_action, grad_log_prob)
+    mine = grads(actor.parameters())
+    torch.manual_seed(1)
+    action, log_prob, _ = actor.sample(obs)
+    ((action * grad_action).sum() + grad_log_prob * log_prob.sum()).backward()
+    for (name, p), g in zip(actor.named_parameters(), mine, strict=True):
+        torch.testing.assert_close(g, p.grad, **CLOSE, msg=name)
+
+
+def autograd_update(agent: SAC, batch: Batch) -> None:
+    """The textbook SAC update (as Stable-Baselines3 and CleanRL order it), by autograd."""
+    alpha = agent.log_alpha.detach().exp()
+    with torch.no_grad():
+        next_action, next_log_prob, _ = agent.actor.sample(batch.next_obs)
+        next_q, _ = agent.critic_target.q(agent.critic_inputs(batch.next_obs, next_action))
+        soft = next_q.min(0).values - alpha * next_log_prob
+        target = batch.rewards + agent.config.gamma * (1 - batch.terminated) * soft
+    q, _ = agent.critic.q(agent.critic_inputs(batch.obs, batch.actions))
+    agent.critic_optimizer.zero_grad()
+    ((q - target) ** 2).mean(1).sum().backward()
+    agent.critic_optimizer.step()
+    action, log_prob, _ = agent.actor.sample(batch.obs)
+    q_pi, _ = agent.critic.q(agent.critic_inputs(batch.obs, action))
+    actor_loss = (alpha * log_prob - q_pi.min(0).values).mean()
+    alpha_loss = -(agent.log_alpha * (log_prob.detach() + agent.target_entropy)).mean()
+    agent.actor_optimizer.zero_grad()
+    agent.alpha_optimizer.zero_grad()
+    (actor_loss + alpha_loss).backward(inputs=[*agent.actor.parameters(), agent.log_alpha])
+
+
+def batch_with_base(n: int = 32) -> Batch:
+    """Observations whose entry 2 is a base action near the bounds, so the total action clips."""
+    g = torch.Generator().manual_seed(4)
+    obs, next_obs = torch.randn(n, 5, generator=g), torch.randn(n, 5, generator=g)
+    obs[:, 2] = torch.linspace(-0.99, 0.99, n)
+    return Batch(
+        obs,
+        torch.rand(n, 1, generator=g) * 2 - 1,
+        torch.randn(n, generator=g),
+        next_obs,
+        (torch.rand(n, generator=g) < 0.3).float(),
+    )
+
+
+@pytest.mark.parametrize("critic_input", ["plain", "total_action"])
+def test_update_gradients_match_the_autograd_update(critic_input: str) -> None:
+    torch.manual_seed(0)
+    index = {}
+    if critic_input == "total_action":  # RESPRECT: critics see obs without entry 2, base + action
+        index = {"critic_obs_index": np.array([0, 1, 3, 4]), "base_index": np.array([2])}
+    config = Config(hidden_sizes=(24, 24), batch_size=32, gamma=0.9)
+    agent = SAC(5, -np.ones(1), np.ones(1), config, CPU, **index)
+    reference = copy.deepcopy(agent)
+    batch = batch_with_base()
+    torch.manual_seed(7)
+    agent.update(batch)
+    torch.manual_seed(7)
+    autograd_update(reference, batch)
+    for part in ("critic", "actor"):
+        for (name, p), r in zip(
+            getattr(agent, part).named_parameters(),
+            getattr(reference, part).parameters(),
+            strict=True,
+        ):
+            torch.testing.assert_close(p.grad, r.grad, **CLOSE, msg=f"{part}.{name}")
+    torch.testing.assert_close(agent.log_alpha.grad, reference.log_alpha.grad, **CLOSE)
+
+    if critic_input == "total_action":  # the actions of the actor loss: some totals clip
+        torch.manual_seed(7)
+        reference.actor.sample(batch.next_obs)
+        total = batch.obs[:, 2:3] + reference.actor.sample(batch.obs)[0]
+        assert 0 < int((total.abs() > 1).sum()) < len(total)
+
+
+def test_fused_adam_steps_like_torch_adam_and_after_reloading() -> None:
+    torch.manual_seed(0)
+    a, b = torch.nn.Linear(6, 4), torch.nn.Linear(6, 4)
+    b.load_state_dict(a.state_dict())
+    mine, theirs = FusedAdam(a.parameters(), lr=1e-2), torch.optim.Adam(b.parameters(), lr=1e-2)
+    for step in range(6):
+        x = torch.randn(5, 6)
+        for net, opt in ((a, mine), (b, theirs)):
+            opt.zero_grad()
+            net(x).square().sum().backward()
+            opt.step()
+        if step == 2:  # a reload replaces the state tensors the fast path holds
+            mine.load_state_dict(copy.deepcopy(mine.state_dict()))
+        for p, q in zip(a.parameters(), b.parameters(), strict=True):
+            torch.testing.assert_close(p, q, rtol=1e-6, atol=1e-7)
+    assert mine.state_dict()["state"][0]["step"] == theirs.state_dict()["state"][0]["step"] == 6
+
+
+def test_bf16_update_gradients_are_the_float32_ones_to_bf16_precision() -> None:
+    torch.manual_seed(0)
+    agent = SAC(5, -np.ones(1), np.ones(1), Config(hidden_sizes=(64, 64), batch_size=32), CPU)
+    bf16 = copy.deepcopy(agent)
+    bf16.config = Config(hidden_sizes=(64, 64), batch_size=32, bf16=True)
+    batch = batch_with_base()
+    for a in (agent, bf16):
+        torch.manual_seed(7)
+        a.update(batch)
+    for (name, p), q in zip(agent.critic.named_parameters(), bf16.critic.parameters(), strict=True):
+        assert q.grad.dtype == torch.float32
+        error = (q.grad - p.grad).norm() / p.grad.norm()
+        assert error < 0.05, f"critic.{name}: relative error {error:.3f}"
+    # the actor's loss goes through the critics just stepped (a little apart): same direction
+    flat = [torch.cat([p.grad.flatten() for p in a.actor.parameters()]) for a in (agent, bf16)]
+    assert torch.nn.functional.cosine_similarity(*flat, dim=0) > 0.99
