@@ -40,11 +40,10 @@ def ours(hidden: int, device: torch.device, bf16: bool):
     agent = SAC(OBS_DIM, -np.ones(ACT_DIM), np.ones(ACT_DIM), config, device)
     buffer = ReplayBuffer(FILL, OBS_DIM, ACT_DIM, device)
     rng = np.random.default_rng(0)
-    buffer.obs[:] = torch.as_tensor(rng.normal(size=(FILL, OBS_DIM)), dtype=torch.float32)
-    buffer.next_obs[:] = torch.as_tensor(rng.normal(size=(FILL, OBS_DIM)), dtype=torch.float32)
-    buffer.actions[:] = torch.as_tensor(rng.uniform(-1, 1, (FILL, ACT_DIM)), dtype=torch.float32)
-    buffer.rewards[:] = torch.as_tensor(rng.normal(size=FILL), dtype=torch.float32)
-    buffer.size = FILL
+    obs = rng.normal(size=(FILL + 1, OBS_DIM)).astype(np.float32)  # one FILL-step episode
+    actions, rewards = rng.uniform(-1, 1, (FILL, ACT_DIM)), rng.normal(size=FILL)
+    for i in range(FILL):
+        buffer.add(obs[i], actions[i], rewards[i], obs[i + 1], False)
     return lambda n: agent.train(buffer, n)
 
 

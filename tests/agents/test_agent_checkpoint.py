@@ -85,7 +85,7 @@ def test_reload_gives_identical_actions_q_values_and_optimiser_state(tmp_path) -
         assert_same_tensors(getattr(a, name).state_dict(), getattr(b, name).state_dict())
     assert a.log_alpha.item() == b.log_alpha.item() and a.updates == b.updates > 0
     assert other.step == trainer.step and len(other.buffer) == len(trainer.buffer) == 60
-    torch.testing.assert_close(other.buffer.obs[:60], trainer.buffer.obs[:60])
+    assert_same_tensors(other.buffer.transitions(), trainer.buffer.transitions())
 
 
 def test_training_after_reload_continues_bit_for_bit(tmp_path) -> None:

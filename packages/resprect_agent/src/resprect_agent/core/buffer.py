@@ -1,4 +1,4 @@
-"""Replay buffer of flat transitions on preallocated torch tensors."""
+"""Replay buffer storing each observation once, on preallocated torch tensors."""
 
 from __future__ import annotations
 
@@ -6,6 +6,8 @@ from typing import NamedTuple
 
 import numpy as np
 import torch
+
+from resprect_agent.errors import CheckpointError, ConfigError
 
 
 class Batch(NamedTuple):
@@ -19,31 +21,35 @@ class Batch(NamedTuple):
 
 
 class ReplayBuffer:
-    """Ring buffer of (obs, action, reward, next_obs, terminated) with uniform sampling.
+    """FIFO of up to ``capacity`` (obs, action, reward, next_obs, terminated), sampled uniformly.
 
-    One row of a single (capacity, width) tensor per transition, the named fields being column
-    views of it, so that sampling a minibatch is one row gather instead of one per field.
+    Observations live in a ring of ``capacity + 1`` slots; a transition whose obs is in slot p has
+    its next_obs in slot p + 1, so the steps of an episode share slots and each observation is
+    stored once. An episode's last next_obs keeps its slot: ``capacity`` transitions fit when the
+    episode never ends, one fewer per episode end among them (about ``capacity * L / (L + 1)``
+    with L-step episodes). A new episode is recognised by an obs that differs from the previous
+    next_obs, so callers need not say how an episode ended. Row p holds slot p's obs and the
+    action, reward and terminated of the transition starting there, so a minibatch is one gather.
+    Transitions are numbered in the order added; each records the position (slot count from the
+    start, never wrapped) of its obs, and an add drops the oldest whose slots it would overwrite.
     """
 
     def __init__(self, capacity: int, obs_dim: int, act_dim: int, device: torch.device) -> None:
-        self.capacity, self.device = capacity, device
-        self._rows = torch.zeros(capacity, 2 * obs_dim + act_dim + 2, device=device)
-        self.obs, self.actions, self.rewards, self.next_obs, self.terminated = self._fields(
-            self._rows, obs_dim, act_dim
-        )
-        self.obs_dim, self.act_dim = obs_dim, act_dim
-        self.pos, self.size = 0, 0
-
-    @staticmethod
-    def _fields(rows: torch.Tensor, obs_dim: int, act_dim: int) -> Batch:
-        """Column views (obs, next_obs, actions, rewards, terminated) of a block of rows."""
-        obs, next_obs, actions, rewards, terminated = rows.split(
-            (obs_dim, obs_dim, act_dim, 1, 1), dim=1
-        )
-        return Batch(obs, actions, rewards.squeeze(1), next_obs, terminated.squeeze(1))
+        if capacity < 1:
+            raise ConfigError(f"replay buffer capacity is {capacity}; set buffer_size >= 1")
+        self.capacity, self.obs_dim, self.act_dim, self.device = capacity, obs_dim, act_dim, device
+        self.slots = capacity + 1
+        self._rows = torch.zeros(self.slots, obs_dim + act_dim + 2, device=device)
+        # obs position of each transition, at its number % capacity
+        self._positions = torch.zeros(capacity, dtype=torch.int64)
+        self._device_positions = self._positions.to(device)  # the same tensor on the CPU
+        self._added = 0  # transitions ever added; the live ones are numbered added-size..added-1
+        self._size = 0
+        self._end = -1  # position of the newest next_obs
+        self._last_next = torch.empty(0)
 
     def __len__(self) -> int:
-        return self.size
+        return self._size
 
     def add(
         self,
@@ -53,37 +59,79 @@ class ReplayBuffer:
         next_obs: np.ndarray,
         terminated: bool,
     ) -> None:
-        """Store one transition, overwriting the oldest when full."""
-        i = self.pos
-        self.obs[i] = torch.as_tensor(obs)
-        self.actions[i] = torch.as_tensor(action)
-        self.rewards[i] = float(reward)
-        self.next_obs[i] = torch.as_tensor(next_obs)
-        self.terminated[i] = float(terminated)
-        self.pos = (i + 1) % self.capacity
-        self.size = min(self.size + 1, self.capacity)
+        """Store one transition, dropping the oldest ones whose slots it needs."""
+        obs_t = torch.as_tensor(obs, dtype=torch.float32)
+        next_t = torch.as_tensor(next_obs, dtype=torch.float32)
+        same = self._size > 0 and torch.equal(obs_t, self._last_next)
+        start = self._end if same else self._end + 1
+        while self._size and self._oldest_position() < start + 2 - self.slots:
+            self._size -= 1
+        action_t = torch.as_tensor(action, dtype=torch.float32)
+        row = torch.cat([obs_t, action_t, torch.tensor([float(reward), float(terminated)])])
+        self._rows[start % self.slots] = row
+        self._rows[(start + 1) % self.slots, : self.obs_dim] = next_t
+        number = self._added % self.capacity
+        self._positions[number] = start
+        self._device_positions[number] = start
+        self._added, self._size, self._end = self._added + 1, self._size + 1, start + 1
+        self._last_next = next_t.clone()
+
+    def _oldest_position(self) -> int:
+        """Position of the obs of the oldest live transition."""
+        return int(self._positions[(self._added - self._size) % self.capacity])
 
     def sample(self, batch_size: int) -> Batch:
         """A uniform minibatch (with replacement) drawn with torch's global RNG."""
-        idx = torch.randint(0, self.size, (batch_size,), device=self.device)
-        return self._fields(self._rows.index_select(0, idx), self.obs_dim, self.act_dim)
+        if not self._size:
+            raise ValueError("cannot sample an empty replay buffer; add transitions first")
+        return self._gather(torch.randint(0, self._size, (batch_size,), device=self.device))
+
+    def transitions(self) -> Batch:
+        """Every live transition, oldest first."""
+        return self._gather(torch.arange(self._size, device=self.device))
+
+    def _gather(self, ages: torch.Tensor) -> Batch:
+        """The transitions of these ages (0: the oldest), obs and next_obs rows in one gather."""
+        numbers = (ages + (self._added - self._size)) % self.capacity
+        start = self._device_positions.index_select(0, numbers)
+        rows = self._rows.index_select(0, torch.cat([start, start + 1]) % self.slots)
+        here, there = rows[: len(ages)], rows[len(ages) :]
+        obs, actions, rewards, terminated = here.split((self.obs_dim, self.act_dim, 1, 1), dim=1)
+        return Batch(
+            obs, actions, rewards.squeeze(1), there[:, : self.obs_dim], terminated.squeeze(1)
+        )
 
     def state_dict(self) -> dict:
-        """The filled part of the buffer and its write position."""
-        n = self.size
+        """The live transitions' positions and the rows of the slots they span, oldest first."""
+        numbers = (torch.arange(self._size) + (self._added - self._size)) % self.capacity
+        positions = self._positions[numbers]
+        first = int(positions[0]) if self._size else self._end + 1
+        span = torch.arange(first, self._end + 1) % self.slots
         return {
-            "pos": self.pos,
-            "size": n,
-            "obs": self.obs[:n].cpu().clone(),
-            "actions": self.actions[:n].cpu().clone(),
-            "rewards": self.rewards[:n].cpu().clone(),
-            "next_obs": self.next_obs[:n].cpu().clone(),
-            "terminated": self.terminated[:n].cpu().clone(),
+            "added": self._added,
+            "end": self._end,
+            "positions": positions,
+            "rows": self._rows.index_select(0, span.to(self.device)).cpu(),
         }
 
     def load_state_dict(self, state: dict) -> None:
-        """Restore what ``state_dict`` returned."""
-        n = state["size"]
-        for name in ("obs", "actions", "rewards", "next_obs", "terminated"):
-            getattr(self, name)[:n] = state[name].to(self.device)
-        self.pos, self.size = state["pos"], n
+        """Restore what ``state_dict`` returned: the same transitions, sampled alike."""
+        if "positions" not in state:
+            raise CheckpointError(
+                "the checkpoint's replay buffer has an older layout (obs and next_obs per "
+                "transition); resume from a checkpoint of this version or start a new run"
+            )
+        positions, rows = state["positions"], state["rows"]
+        if len(rows) > self.slots:
+            raise CheckpointError(
+                f"the checkpoint's replay buffer spans {len(rows)} slots, this one has "
+                f"{self.slots}; resume with a buffer_size of at least {len(rows) - 1}"
+            )
+        self._added, self._end, self._size = state["added"], state["end"], len(positions)
+        numbers = (torch.arange(self._size) + (self._added - self._size)) % self.capacity
+        self._positions[numbers] = positions
+        self._device_positions[numbers.to(self.device)] = positions.to(self.device)
+        if self._size:
+            span = torch.arange(int(positions[0]), self._end + 1) % self.slots
+            self._rows.index_copy_(0, span.to(self.device), rows.to(self.device))
+            self._last_next = rows[-1, : self.obs_dim].clone()

@@ -59,7 +59,7 @@ class ReptileMethod(Method):
             env = ctx.make_env(obj)
             env.action_space.seed(ctx.seed)
             buffer = ReplayBuffer(
-                cfg.buffer_size, trainer.flatten.dim, trainer.buffer.actions.shape[1], ctx.device
+                cfg.buffer_size, trainer.flatten.dim, trainer.buffer.act_dim, ctx.device
             )
             inner.append(Trainer(agent, env, buffer, trainer.flatten, cfg))
             inner[-1].reset(seed=ctx.seed)
