@@ -4,10 +4,11 @@
 
 Both sample minibatches of 256 from a filled replay buffer and run full SAC gradient steps (twin
 critics, actor, entropy coefficient, polyak targets). Observation 23-D and action 15-D, as
-ICubGrasp-v0 without visual features. Many short repeats alternate between the two so that load
-on a shared machine hits both alike; the median rate of the repeats is printed, with our rate /
+ICubGrasp-v0 without visual features. Many short repeats alternate between the runs so that load
+on a shared machine hits all alike; the median rate of the repeats is printed, with our rate /
 SB3's. Only the gradient steps are timed: SB3's ``model.train(gradient_steps=n, batch_size=256)``
-on a filled buffer against our ``SAC.train(buffer, n)``.
+on a filled buffer against our ``SAC.train(buffer, n)``. "ours fp32" is the like-for-like
+comparison (both float32); "ours bf16" is our optional bfloat16 compute (``--set bf16=true``).
 """
 
 from __future__ import annotations

@@ -116,7 +116,7 @@ def test_critics_stay_trainable_and_targets_frozen_after_an_update() -> None:
     assert not any(p.requires_grad for p in agent.critic_target.parameters())
 
 
-def test_bf16_autocast_update_is_finite() -> None:
+def test_bf16_update_is_finite() -> None:
     agent = small_agent(bf16=True)
     losses = agent.update(random_batch())
     assert all(torch.isfinite(v) for v in losses.values())

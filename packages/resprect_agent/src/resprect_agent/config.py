@@ -49,7 +49,9 @@ class Config:
         True, "store the replay buffer in checkpoints (needed to resume exactly)"
     )
     log_every: int = _f(1_000, "env steps between loss / charts logs to TensorBoard")
-    bf16: bool = _f(False, "run the networks under bfloat16 autocast")
+    bf16: bool = _f(
+        False, "matrix products in bfloat16 (float32 weights, gradients and optimiser state)"
+    )
     fused_adam: bool = _f(True, "use the fused Adam kernels")
     device: str = _f("auto", "torch device: cpu, cuda, cuda:N or auto (cuda when available)")
     torch_threads: int = _f(0, "torch intra-op threads; 0 keeps torch's default")
