@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from icub_grasp_env.envs.action import ActionMapping, action_scales
-from icub_grasp_env.envs.pose import matrix_to_ypr, ypr_to_matrix
+from icub_grasp_env.envs.pose import cartesian_pose, matrix_to_ypr, ypr_to_matrix, ypr_to_quat
 from icub_grasp_env.robot.spec_tables import HAND_MOTORS
 
 NAMES = [m.name for m in HAND_MOTORS]
@@ -63,3 +63,27 @@ def test_ypr_is_intrinsic_zyx():
     np.testing.assert_allclose(yaw @ [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], atol=1e-12)
     pitch = ypr_to_matrix(np.array([0.0, np.pi / 2, 0.0]))
     np.testing.assert_allclose(pitch @ [1.0, 0.0, 0.0], [0.0, 0.0, -1.0], atol=1e-12)
+
+
+def test_cartesian_pose_is_the_position_then_yaw_pitch_roll():
+    rot = ypr_to_matrix(np.array([0.3, -0.4, 1.2]))
+    pos = np.array([0.1, -0.2, 0.9])
+    pose = cartesian_pose(pos, rot.reshape(9))
+    np.testing.assert_array_equal(pose, np.concatenate([pos, matrix_to_ypr(rot)]))
+    assert pose.dtype == np.float64
+
+
+def test_ypr_to_quat_writes_into_out():
+    ypr = np.array([0.3, -0.4, 1.2])
+    out = np.zeros(4)
+    assert ypr_to_quat(ypr, out=out) is out
+    np.testing.assert_array_equal(out, ypr_to_quat(list(ypr)))
+    w, x, y, z = out
+    rot = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    np.testing.assert_allclose(rot, ypr_to_matrix(ypr), atol=1e-12)

@@ -40,7 +40,11 @@ def _touch(touching: set[str]) -> np.ndarray:
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     tips = [model.geom(f"{f}_tip").id for f in TIPS]
-    return FingertipTouch(model, tips, model.body("object").id)(data)
+    touch = FingertipTouch(model, tips, model.body("object").id)
+    flags = touch.flags(data)
+    vector = touch(data)
+    assert flags == vector.tolist() and vector.dtype == np.float64
+    return vector
 
 
 def test_only_fingertips_on_the_object_count():

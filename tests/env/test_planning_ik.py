@@ -96,6 +96,50 @@ def test_tracks_a_moving_target_in_few_iterations_when_warm_started(arm) -> None
     assert max(iterations) <= 3
 
 
+def _track_cases(solver, rng):
+    """(q, target position, target quaternion) from q within limits, some joints on a limit."""
+    model = solver.model
+    for case in range(30):
+        q = rng.uniform(solver.lower, solver.upper)
+        if case % 3 == 0:  # joints on their limits: the step that leaves them frozen is redone
+            q[[1, 3]] = solver.lower[[1, 3]]
+            q[5] = solver.upper[5]
+        pos, rot = _site_pose(model, solver, q + rng.normal(scale=0.05, size=7))
+        if case % 10 == 1:  # already on target: no step
+            pos, rot = _site_pose(model, solver, q)
+        yield q, pos, Rotation.from_matrix(rot).as_quat(scalar_first=True)
+
+
+def test_track_is_one_solve_iteration_bit_for_bit(arm) -> None:
+    model, solver = arm
+    solve_data, track_data = mujoco.MjData(model), mujoco.MjData(model)
+    steps = 0
+    for q, pos, quat in _track_cases(solver, np.random.default_rng(3)):
+        quat = quat * 2.0  # track normalises the target as solve does
+        expected = solver.solve(solve_data, pos, quat, q, max_iters=1)
+        tracked = q.copy()
+        error = solver.track(track_data, pos, quat, tracked)
+        np.testing.assert_array_equal(tracked, expected.qpos)
+        assert error == expected.pos_error
+        np.testing.assert_array_equal(track_data.site_xpos, solve_data.site_xpos)
+        steps += expected.iterations
+    assert 20 <= steps < 30  # most cases step, the ones on target do not
+
+
+def test_track_from_its_own_kinematics_skips_nothing_it_needs(arm) -> None:
+    model, solver = arm
+    fresh, chained = mujoco.MjData(model), mujoco.MjData(model)
+    rng = np.random.default_rng(4)
+    q = solver.solve(chained, *_site_pose(model, solver, HOME), HOME, max_iters=0).qpos
+    for _ in range(20):  # solve and each track leave the data's kinematics at their q
+        pos, rot = _site_pose(model, solver, q + rng.normal(scale=0.02, size=7))
+        quat = Rotation.from_matrix(rot).as_quat(scalar_first=True)
+        q_fresh = q.copy()
+        expected = solver.track(fresh, pos, quat, q_fresh)
+        assert solver.track(chained, pos, quat, q, at_q=True) == expected
+        np.testing.assert_array_equal(q, q_fresh)
+
+
 def test_joint_limits_hold_when_the_target_needs_more(arm) -> None:
     model = arm[0]
     narrow = mujoco.MjModel.from_xml_string(ARM.replace('range="-1.7 1.7"', 'range="0.2 0.4"'))

@@ -32,9 +32,11 @@ class ActionMapping:
     def scale(self, action: np.ndarray) -> np.ndarray:
         """The action (as float64) clipped to [-1, 1] times the step sizes (dx..droll, motors).
 
-        Plain ufuncs into one new array rather than np.clip: this runs every env step.
+        A float64 copy clipped in place by plain ufuncs (no casting ufunc, no np.clip): this runs
+        every env step.
         """
-        scaled = np.maximum(action, -1.0, dtype=np.float64)
+        scaled = np.array(action, dtype=np.float64)
+        np.maximum(scaled, -1.0, out=scaled)
         np.minimum(scaled, 1.0, out=scaled)
         scaled *= self.scales
         return scaled

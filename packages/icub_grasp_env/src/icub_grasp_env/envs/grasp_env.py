@@ -17,7 +17,7 @@ from icub_grasp_env.envs.contacts import FingertipTouch
 from icub_grasp_env.envs.grasp_planners import GraspPlanner
 from icub_grasp_env.envs.observation import OBS_MODES, FrameHistory, observation_space
 from icub_grasp_env.envs.placement import RESTING_POSE_MODES, Placement
-from icub_grasp_env.envs.pose import matrix_to_ypr, ypr_to_quat
+from icub_grasp_env.envs.pose import cartesian_pose, matrix_to_ypr, ypr_to_quat
 from icub_grasp_env.envs.reset import EpisodeStart, EpisodeStarter
 from icub_grasp_env.envs.reward import approach_axis_distance, step_reward
 from icub_grasp_env.envs.scene import Scene, compose_scene
@@ -35,7 +35,6 @@ from icub_grasp_env.robot.spec_tables import (
 )
 
 FRAME_SKIP = 5
-STEP_IK_ITERS = 1  # warm-started damped least-squares iterations per env step
 OBJECT_DRAWS = 3  # objects tried per reset when `obj` holds several (one may have no grasp)
 TABLE_X = (TABLE_POS[0] - TABLE_HALF_SIZE[0], TABLE_POS[0] + TABLE_HALF_SIZE[0])
 TABLE_Y = (TABLE_POS[1] - TABLE_HALF_SIZE[1], TABLE_POS[1] + TABLE_HALF_SIZE[1])
@@ -72,7 +71,7 @@ class ICubGraspEnv(gym.Env):
     | 14 | [-1, 1] | r_pinky | 0.4 rad |
 
     The cartesian increments add to the last *target* pose of the `r_hand_dh_frame`; IK over the
-    torso and right arm (warm-started, a few damped least-squares iterations) sets the arm servos
+    torso and right arm (one warm-started damped least-squares iteration) sets the arm servos
     each step. Hand motor targets are the current motor positions plus the increments, clipped to
     the control ranges. Each env step runs `frame_skip` = 5 physics steps (25 ms).
 
@@ -206,6 +205,8 @@ class ICubGraspEnv(gym.Env):
         self._obj_z = ids.object_qpos.start + 2
         self._hand, self._arm = _index(ids.hand_actuators), _index(ids.arm_actuators)
         # views into this scene's MjData (its buffers never move), read every step
+        self._qpos, self._ctrl = self.data.qpos, self.data.ctrl
+        self._lengths = self.data.actuator_length
         self._hand_pos, self._hand_mat = (
             self.data.site_xpos[ids.hand_site],
             self.data.site_xmat[ids.hand_site],
@@ -247,11 +248,15 @@ class ICubGraspEnv(gym.Env):
         self.episode_start = start
         self._target = np.concatenate([start.start.position, matrix_to_ypr(start.start.rotation)])
         self._target_pos, self._target_ypr = self._target[:3], self._target[3:]
-        self._arm_q = start.arm_q.copy()
-        self._solve_ik(0)  # the start's residual error, without moving the arm
+        self._arm_q, self._ik_q = start.arm_q.copy(), np.empty_like(start.arm_q)
+        self._target_quat = ypr_to_quat(self._target_ypr)
+        self._ik_error = self._ik.solve(  # the start's residual error, without moving the arm
+            self._ik_data, self._target_pos, self._target_quat, self._arm_q, max_iters=0
+        ).pos_error
+        self._ik_at_arm_q = True  # the IK data's kinematics are those of the arm's servo targets
         self._initial_height = float(data.qpos[self._obj_z])
         self._up_body = up_in_body(self._object_mat)
-        self._prev_contacts = int(np.count_nonzero(self._touch(data)))
+        self._prev_contacts = self._touch.flags(data).count(1.0)
         self._touched_two = self._prev_contacts >= 2
         self._prev_axis = self._axis_distance()
         self._steps = 0
@@ -263,18 +268,16 @@ class ICubGraspEnv(gym.Env):
         cartesian = scaled[:6]
         if np.count_nonzero(cartesian):  # an unchanged target keeps its solution (and error)
             self._target += cartesian
-            self._solve_ik(STEP_IK_ITERS)
-        data.ctrl[self._hand] = self._mapping.finger_targets(
-            scaled, data.actuator_length[self._hand]
-        )
-        prev_height = data.qpos[self._obj_z]
+            self._track_target()
+        self._ctrl[self._hand] = self._mapping.finger_targets(scaled, self._lengths[self._hand])
+        prev_height = self._qpos[self._obj_z]
         mujoco.mj_step(self.model, data, nstep=self.frame_skip)
         self._steps += 1
 
-        touch = self._touch(data)
-        n_contacts = int(np.count_nonzero(touch))
+        touch = self._touch.flags(data)
+        n_contacts = touch.count(1.0)
         self._touched_two = self._touched_two or n_contacts >= 2
-        height = float(data.qpos[self._obj_z])
+        height = float(self._qpos[self._obj_z])
         tilt = tilt_angle(self._up_body, self._object_mat)
         termination = self.rule.reason(height, self._initial_height, tilt, self._ik_error)
         truncated = termination is None and self._steps >= self.max_episode_steps
@@ -296,21 +299,23 @@ class ICubGraspEnv(gym.Env):
             self.render()
         info = self._info(termination)
         info["ik_error"] = self._ik_error
-        return self._observation(touch), reward, termination is not None, truncated, info
+        return self._observation(np.array(touch)), reward, termination is not None, truncated, info
 
-    def _solve_ik(self, iterations: int) -> None:
-        """Warm-started IK to the cartesian target; the arm servos take it unless it failed."""
-        ik = self._ik.solve(
-            self._ik_data,
-            self._target_pos,
-            ypr_to_quat(self._target_ypr),
-            self._arm_q,
-            max_iters=iterations,
+    def _track_target(self) -> None:
+        """One warm-started IK step to the cartesian target; the arm servos take it unless failed.
+
+        The step runs from the last solution, whose kinematics the IK data holds after a success.
+        """
+        q = self._ik_q
+        q[:] = self._arm_q
+        ypr_to_quat(self._target_ypr, out=self._target_quat)
+        self._ik_error = self._ik.track(
+            self._ik_data, self._target_pos, self._target_quat, q, at_q=self._ik_at_arm_q
         )
-        self._ik_error = ik.pos_error
-        if ik.pos_error <= self.rule.ik_tolerance:
-            self._arm_q = ik.qpos
-            self.data.ctrl[self._arm] = ik.qpos
+        self._ik_at_arm_q = self._ik_error <= self.rule.ik_tolerance
+        if self._ik_at_arm_q:
+            self._arm_q, self._ik_q = q, self._arm_q
+            self._ctrl[self._arm] = q
 
     # -- observation helpers ------------------------------------------------------------------
 
@@ -321,8 +326,8 @@ class ICubGraspEnv(gym.Env):
     def _observation(self, touch: np.ndarray) -> dict[str, np.ndarray]:
         data = self.data
         obs = {
-            "cartesian": np.concatenate((self._hand_pos, matrix_to_ypr(self._hand_mat))),
-            "joints": data.actuator_length[self._hand].copy(),
+            "cartesian": cartesian_pose(self._hand_pos, self._hand_mat),
+            "joints": self._lengths[self._hand].copy(),
             "touch": touch,
             "superquadric_center": self.episode_start.center.copy(),
         }

@@ -26,17 +26,30 @@ def ypr_to_matrix(ypr: np.ndarray) -> np.ndarray:
     )
 
 
-def ypr_to_quat(ypr: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of Rz(yaw) @ Ry(pitch) @ Rx(roll), in one MuJoCo call."""
-    quat = np.empty(4)
-    mujoco.mju_euler2Quat(quat, np.ascontiguousarray(ypr, dtype=np.float64), "zyx")
+def ypr_to_quat(ypr: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of Rz(yaw) @ Ry(pitch) @ Rx(roll), in one MuJoCo call.
+
+    `out` (float64, (4,)) receives it when given, saving an allocation every env step.
+    """
+    quat = np.empty(4) if out is None else out
+    mujoco.mju_euler2Quat(quat, ypr, "zyx")  # the binding converts any 3 numbers to float64
     return quat
 
 
-def matrix_to_ypr(rot: np.ndarray) -> np.ndarray:
-    """Yaw, pitch, roll of a rotation matrix, 3x3 or row-major (9,) (pitch in [-pi/2, pi/2])."""
+def _ypr(rot: np.ndarray) -> tuple[float, float, float]:
+    """Yaw, pitch, roll of a 3x3 or row-major (9,) rotation matrix, as floats."""
     r = rot.reshape(9).tolist()
     yaw = math.atan2(r[3], r[0])
     pitch = math.asin(min(1.0, max(-1.0, -r[6])))
     roll = math.atan2(r[7], r[8])
-    return np.array([yaw, pitch, roll])
+    return yaw, pitch, roll
+
+
+def matrix_to_ypr(rot: np.ndarray) -> np.ndarray:
+    """Yaw, pitch, roll of a rotation matrix, 3x3 or row-major (9,) (pitch in [-pi/2, pi/2])."""
+    return np.array(_ypr(rot))
+
+
+def cartesian_pose(pos: np.ndarray, rot: np.ndarray) -> np.ndarray:
+    """A frame's position and yaw, pitch, roll (of its 3x3 or (9,) rotation) as one (6,) array."""
+    return np.array([*pos.tolist(), *_ypr(rot)])

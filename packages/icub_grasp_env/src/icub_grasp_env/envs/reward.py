@@ -34,8 +34,9 @@ def approach_axis_distance(
     point: np.ndarray, frame_pos: np.ndarray, frame_xmat: np.ndarray
 ) -> float:
     """Distance of a world point from the hand's approach (z) axis: norm of its hand-frame x, y."""
-    local = np.empty(3)
-    mujoco.mju_mulMatTVec3(local, np.ravel(frame_xmat), np.subtract(point, frame_pos))
+    offset, local = np.empty(3), np.empty(3)
+    mujoco.mju_sub3(offset, point, frame_pos)
+    mujoco.mju_mulMatTVec3(local, frame_xmat.reshape(9), offset)
     return math.hypot(local[0], local[1])
 
 

@@ -9,6 +9,12 @@ import numpy as np
 
 _ONE_DOF_JOINTS = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 _EYE6 = np.eye(6)
+# `solve`'s defaults, which `track` uses
+POS_TOL = 1e-4  # m
+ROT_TOL = 1e-3  # rad
+DAMPING = 1e-3
+ROT_WEIGHT = 0.2
+MAX_STEP = 0.3  # rad
 _VIEWS = (
     "_jacp",
     "_jacr",
@@ -16,6 +22,7 @@ _VIEWS = (
     "_pos_err",
     "_rot_err",
     "_data",
+    "_qpos",
     "_site_xpos",
     "_body_xquat",
 )
@@ -52,10 +59,10 @@ def _target_quat(target_rot: np.ndarray) -> np.ndarray:
 class IKSolver:
     """Pre-computed addresses and work buffers for repeated solves of one site over 1-DoF joints.
 
-    Build one per model and call `solve` every step with a scratch MjData whose other joints
-    (and free bodies) hold the simulation's values; `solve_ik` is the one-shot form. Each
-    iteration is a handful of MuJoCo C calls on preallocated arrays (it runs every env step), so
-    a solver is not shared between threads.
+    Build one per model and call `solve` (or `track`, its lean one-iteration form, every env
+    step) with a scratch MjData whose other joints (and free bodies) hold the simulation's
+    values; `solve_ik` is the one-shot form. Each iteration is a handful of MuJoCo C calls on
+    preallocated arrays, so a solver is not shared between threads.
     """
 
     def __init__(self, model: mujoco.MjModel, site: int | str, joint_ids) -> None:
@@ -87,6 +94,10 @@ class IKSolver:
         self._err = np.zeros(6)  # position error, then (weighted) rotation vector error
         self._local_err = np.zeros(3)  # the rotation error in the body frame
         self._dual = np.zeros(6)  # (J J^T + damping^2 I)^-1 e
+        self._dq = np.zeros(len(ids))  # the step
+        self._target_quat = np.zeros(4)  # track's target orientation, normalised
+        self._body_target = np.zeros(4)  # track's body orientation that puts the site on target
+        self._damped_eye = (DAMPING**2) * _EYE6
         self._make_views()
 
     def _make_views(self) -> None:
@@ -106,21 +117,23 @@ class IKSolver:
         self._make_views()
 
     def _bind(self, data: mujoco.MjData) -> None:
-        """Keep views of the site position and its body's quaternion (MjData buffers never move)."""
+        """Keep views of qpos, the site position and its body's quaternion (buffers never move)."""
         if data is not self._data:
             self._data = data
+            self._qpos = data.qpos
             self._site_xpos = data.site_xpos[self.site_id]
             self._body_xquat = data.xquat[self._body_id]
 
-    def _pose_error(self, target_pos: np.ndarray, body_target: np.ndarray) -> tuple[float, float]:
-        """Position error (target - site) and body-frame rotation error; their norms.
+    def _pose_error(self, target_pos: np.ndarray, body_target: np.ndarray) -> float:
+        """Position error (target - site) and body-frame rotation error; the position's norm.
 
         `body_target` is the body orientation that puts the site at the target orientation, so
-        the rotation error is that of the body, read from its quaternion.
+        the rotation error is that of the body, read from its quaternion; its norm is
+        `mju_norm3(self._local_err)`, left to the caller (`track` needs it only sometimes).
         """
         mujoco.mju_sub3(self._pos_err, target_pos, self._site_xpos)
         mujoco.mju_subQuat(self._local_err, body_target, self._body_xquat)
-        return mujoco.mju_norm3(self._pos_err), mujoco.mju_norm3(self._local_err)
+        return mujoco.mju_norm3(self._pos_err)
 
     def _weighted_rotation_error(self, rot_weight: float) -> None:
         """The error's rotation part: the body-frame error in world axes, times `rot_weight`."""
@@ -141,18 +154,53 @@ class IKSolver:
         """Damped least-squares step J^T (J J^T + l^2 I)^-1 e, plus `pull` in J's nullspace.
 
         With the nullspace projector N = I - J^T (J J^T + l^2 I)^-1 J, the step with a pull is
-        J^T (J J^T + l^2 I)^-1 (e - J pull) + pull; the 6x6 system is solved by Cholesky.
+        J^T (J J^T + l^2 I)^-1 (e - J pull) + pull; the 6x6 system is solved by Cholesky. The
+        step is written to the solver's step buffer.
         """
-        normal, dual = self._normal, self._dual
+        normal, dual, dq = self._normal, self._dual, self._dq
         mujoco.mju_mulMatMatT(normal, jac, jac)
         np.add(normal, damped_eye, out=normal)
         mujoco.mju_cholFactor(normal, mujoco.mjMINVAL)
         mujoco.mju_cholSolve(dual, normal, self._err if pull is None else self._err - jac @ pull)
-        dq = np.empty(jac.shape[1])
         mujoco.mju_mulMatTVec(dq, jac, dual)
         if pull is not None:
             dq += pull
         return dq
+
+    def _move_to(self, data: mujoco.MjData, q: np.ndarray) -> None:
+        """Set the joints of the bound `data` to q and compute its kinematics."""
+        self._qpos[self.qpos_adr] = q
+        mujoco.mj_kinematics(self.model, data)
+
+    def _iterate(
+        self,
+        data: mujoco.MjData,
+        q: np.ndarray,
+        damped_eye: np.ndarray,
+        rot_weight: float,
+        max_step: float,
+        pull: np.ndarray | None,
+    ) -> None:
+        """One step of q (in place) from the pose error `_pose_error` left at the data's q."""
+        jac = self._weighted_jacobian(data, rot_weight)
+        self._weighted_rotation_error(rot_weight)
+        dq = self._dls_step(jac, damped_eye, pull)
+        lower, upper = self.lower, self.upper
+        if np.count_nonzero(q <= lower) or np.count_nonzero(q >= upper):
+            # joints on a limit that the step pushes further out are frozen, the step redone
+            blocked = ((q <= lower) & (dq < 0.0)) | ((q >= upper) & (dq > 0.0))
+            if blocked.any():
+                jac[:, blocked] = 0.0
+                if pull is not None:
+                    pull[blocked] = 0.0
+                dq = self._dls_step(jac, damped_eye, pull)
+                dq[blocked] = 0.0
+        if mujoco.mju_L1(dq) > max_step:  # the L1 norm bounds the largest |dq_i|
+            step = float(np.abs(dq).max())
+            if step > max_step:
+                dq *= max_step / step
+        q += dq
+        self._clamp(q)
 
     def _clamp(self, q: np.ndarray) -> None:
         """Clip q to the joint limits in place."""
@@ -167,11 +215,11 @@ class IKSolver:
         q_init: np.ndarray | None = None,
         *,
         max_iters: int = 50,
-        pos_tol: float = 1e-4,
-        rot_tol: float = 1e-3,
-        damping: float = 1e-3,
-        rot_weight: float = 0.2,
-        max_step: float = 0.3,
+        pos_tol: float = POS_TOL,
+        rot_tol: float = ROT_TOL,
+        damping: float = DAMPING,
+        rot_weight: float = ROT_WEIGHT,
+        max_step: float = MAX_STEP,
         posture: np.ndarray | None = None,
         posture_gain: float = 0.0,
     ) -> IKResult:
@@ -184,8 +232,7 @@ class IKSolver:
         task's nullspace; the step is scaled to at most `max_step` rad and q is clamped to the
         joint limits. Joints outside `joint_ids` keep their values in `data`; only `data` changes.
         """
-        model, data_q = self.model, data.qpos
-        q = data_q[self.qpos_adr].copy() if q_init is None else np.array(q_init, dtype=float)
+        q = data.qpos[self.qpos_adr].copy() if q_init is None else np.array(q_init, dtype=float)
         if q.shape != self.qpos_adr.shape:
             raise ValueError(f"q_init must have {len(self.qpos_adr)} values, got {q.shape}")
         target_pos = np.asarray(target_pos, dtype=float).reshape(3)
@@ -198,35 +245,50 @@ class IKSolver:
         body_target = np.empty(4)
         mujoco.mju_mulQuat(body_target, target_quat, self._site_conj)
         damped_eye = (damping**2) * _EYE6
-        lower, upper = self.lower, self.upper
         iterations = 0
         while True:
-            data_q[self.qpos_adr] = q
-            mujoco.mj_kinematics(model, data)
-            pos_norm, rot_norm = self._pose_error(target_pos, body_target)
+            self._move_to(data, q)
+            pos_norm = self._pose_error(target_pos, body_target)
+            rot_norm = mujoco.mju_norm3(self._local_err)
             converged = pos_norm <= pos_tol and rot_norm <= rot_tol
             if converged or iterations >= max_iters:
                 return IKResult(q, pos_norm, rot_norm, converged, iterations)
-            jac = self._weighted_jacobian(data, rot_weight)
-            self._weighted_rotation_error(rot_weight)
             pull = posture_gain * (posture - q) if use_posture else None
-            dq = self._dls_step(jac, damped_eye, pull)
-            if np.count_nonzero(q <= lower) or np.count_nonzero(q >= upper):
-                # joints on a limit that the step pushes further out are frozen, the step redone
-                blocked = ((q <= lower) & (dq < 0.0)) | ((q >= upper) & (dq > 0.0))
-                if blocked.any():
-                    jac[:, blocked] = 0.0
-                    if pull is not None:
-                        pull[blocked] = 0.0
-                    dq = self._dls_step(jac, damped_eye, pull)
-                    dq[blocked] = 0.0
-            if mujoco.mju_L1(dq) > max_step:  # the L1 norm bounds the largest |dq_i|
-                step = float(np.abs(dq).max())
-                if step > max_step:
-                    dq *= max_step / step
-            q += dq
-            self._clamp(q)
+            self._iterate(data, q, damped_eye, rot_weight, max_step, pull)
             iterations += 1
+
+    def track(
+        self,
+        data: mujoco.MjData,
+        target_pos: np.ndarray,
+        target_quat: np.ndarray,
+        q: np.ndarray,
+        *,
+        at_q: bool = False,
+    ) -> float:
+        """One warm-started `solve` iteration with the default options, q updated in place.
+
+        The same arithmetic as `solve(data, target_pos, target_quat, q, max_iters=1).qpos`
+        (no step where q is already within the tolerances) without its checks, conversions and
+        allocations: it runs every env step. q (float64, within the joint limits, as every
+        solution is) holds the new joint values; target_pos is float64 (3,), target_quat a
+        (w, x, y, z) quaternion; `at_q=True` says the data's kinematics are already those of
+        q (as the last `solve` or `track` left them), which saves recomputing them. Returns
+        the position error at the new q.
+        """
+        self._bind(data)
+        quat = self._target_quat
+        quat[:] = target_quat
+        mujoco.mju_normalize4(quat)
+        mujoco.mju_mulQuat(self._body_target, quat, self._site_conj)
+        if not at_q:
+            self._move_to(data, q)
+        pos_norm = self._pose_error(target_pos, self._body_target)
+        if pos_norm <= POS_TOL and mujoco.mju_norm3(self._local_err) <= ROT_TOL:
+            return pos_norm
+        self._iterate(data, q, self._damped_eye, ROT_WEIGHT, MAX_STEP, None)
+        self._move_to(data, q)
+        return mujoco.mju_dist3(target_pos, self._site_xpos)  # = norm3 of _pose_error's sub3
 
 
 def solve_ik(
