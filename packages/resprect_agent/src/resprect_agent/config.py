@@ -50,7 +50,9 @@ class Config:
     )
     log_every: int = _f(1_000, "env steps between loss / charts logs to TensorBoard")
     bf16: bool = _f(
-        False, "matrix products in bfloat16 (float32 weights, gradients and optimiser state)"
+        False,
+        "matrix products in bfloat16 (float32 weights, gradients and optimiser state); "
+        "faster for 2x2048 networks on CPUs with AMX, not for 2x256",
     )
     fused_adam: bool = _f(True, "use the fused Adam kernels")
     device: str = _f("auto", "torch device: cpu, cuda, cuda:N or auto (cuda when available)")
