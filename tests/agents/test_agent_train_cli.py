@@ -27,6 +27,14 @@ def rows(out: Path) -> list[dict[str, float]]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
+def csv_without_wall_time(out: Path) -> list[list[str]]:
+    """metrics.csv as written, less the wall_time column (the one that differs between runs)."""
+    with (out / "metrics.csv").open() as f:
+        table = list(csv.reader(f))
+    drop = table[0].index("wall_time")
+    return [row[:drop] + row[drop + 1 :] for row in table]
+
+
 def assert_run_outputs(out: Path, steps: int) -> None:
     """metrics.csv, TensorBoard tags, the plot, config and checkpoint are all there."""
     table = rows(out)
@@ -87,15 +95,14 @@ def test_same_seed_same_result_bit_for_bit(tmp_path) -> None:
     a, b = (load_checkpoint(o / "checkpoints" / "last.pt") for o in outs)
     for k in a["actor"]:
         torch.testing.assert_close(a["actor"][k], b["actor"][k], rtol=0, atol=0)
-    strip = lambda table: [{k: v for k, v in r.items() if k != "wall_time"} for r in table]  # noqa: E731
-    assert strip(rows(outs[0])) == strip(rows(outs[1]))
+    assert csv_without_wall_time(outs[0]) == csv_without_wall_time(outs[1])
 
 
-def test_sigkill_mid_run_then_resume_reaches_the_same_end(tmp_path) -> None:
+def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(tmp_path) -> None:
     out, steps = tmp_path / "run", 1500
-    args = ["--method", "sac", "--env", DICT_PENDULUM, "--out", str(out)]
-    args += ["--total-timesteps", str(steps), *TINY, "--set", "checkpoint_every=100"]
-    args += ["--set", "eval_every=500"]
+    common = ["--method", "sac", "--env", DICT_PENDULUM, "--total-timesteps", str(steps), *TINY]
+    common += ["--set", "checkpoint_every=130", "--set", "eval_every=250"]
+    args = [*common, "--out", str(out)]
     env = {
         **os.environ,
         "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]),
@@ -115,6 +122,7 @@ def test_sigkill_mid_run_then_resume_reaches_the_same_end(tmp_path) -> None:
         proc.kill()
     killed_at = load_checkpoint(last)["progress"]["trainer"]["step"]  # a complete file
     assert 300 <= killed_at < steps
+    assert killed_at % 100 == 0  # each due checkpoint waits for the 100-step episode to end
     config_before = (out / "config.json").read_text()
     from resprect_agent.train import main
 
@@ -127,6 +135,15 @@ def test_sigkill_mid_run_then_resume_reaches_the_same_end(tmp_path) -> None:
     stamps = [r["timesteps"] for r in rows(out)]
     assert stamps == sorted(set(stamps)) and stamps[-1] == steps
     assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt"]
+
+    # the same run never killed: the same networks, optimiser state and metrics, bit for bit
+    straight = tmp_path / "straight"
+    assert main([*common, "--out", str(straight), "--no-progress"]) == 0
+    reference = load_checkpoint(straight / "checkpoints" / "last.pt")
+    for part in ("actor", "critic", "critic_target"):
+        for k, v in reference[part].items():
+            torch.testing.assert_close(final[part][k], v, rtol=0, atol=0, msg=f"{part}.{k}")
+    assert csv_without_wall_time(out) == csv_without_wall_time(straight)
 
 
 def test_evaluate_cli_on_a_resprect_checkpoint(tmp_path, base_checkpoint, capsys) -> None:  # noqa: F811

@@ -44,7 +44,11 @@ class Config:
     eval_only_episodes: int = _f(100, "seeded episodes reported by pretrained / demonstrations")
     eval_seed: int = _f(10_000, "seed of the first evaluation episode (episode i uses eval_seed+i)")
     train_success_window: int = _f(30, "training episodes averaged into the training success rate")
-    checkpoint_every: int = _f(10_000, "env steps between checkpoints (checkpoints/last.pt)")
+    checkpoint_every: int = _f(
+        10_000,
+        "env steps between checkpoints (checkpoints/last.pt), each written when the episode "
+        "then running ends, so that --resume continues the run exactly",
+    )
     save_buffer: bool = _f(
         True, "store the replay buffer in checkpoints (needed to resume exactly)"
     )

@@ -68,12 +68,21 @@ class Trainer:
             if self.step >= cfg.learning_starts and self.step % cfg.train_freq == 0:
                 self.losses = self.agent.train(self.buffer, cfg.gradient_steps)
 
+    @property
+    def between_episodes(self) -> bool:
+        """True when the last step ended an episode: the next step starts a new one."""
+        return self.obs is None
+
     def train_success(self) -> float:
         """Success rate of the last ``train_success_window`` training episodes (nan before any)."""
         return sum(self.successes) / len(self.successes) if self.successes else float("nan")
 
     def state_dict(self) -> dict[str, Any]:
-        """Counters and recent episode statistics (the env's episode restarts on resume)."""
+        """Counters and recent episode statistics.
+
+        The env's own state is not kept: a run resumes exactly from a checkpoint written
+        between episodes; from one written mid-episode, that episode starts over.
+        """
         return {
             "step": self.step,
             "episodes": self.episodes,
@@ -97,9 +106,14 @@ def run_training(
     progress: bool = True,
 ) -> None:
     """Train to ``total_timesteps``: evaluate every ``eval_every``, log, checkpoint every
-    ``checkpoint_every`` and at the end; ``save(wall_time)`` writes the checkpoint."""
+    ``checkpoint_every`` and at the end; ``save(wall_time)`` writes the checkpoint.
+
+    A periodic checkpoint waits for the episode running at its due step to end (at most
+    ``checkpoint_every`` steps more), so that a killed run resumes exactly where it was.
+    """
     cfg = trainer.config
     start, start_step = time.perf_counter(), trainer.step
+    due = _next_multiple(trainer.step, cfg.checkpoint_every)
     bar = tqdm(total=cfg.total_timesteps, initial=trainer.step, unit="step", disable=not progress)
     while trainer.step < cfg.total_timesteps:
         trainer.collect(1)
@@ -114,11 +128,19 @@ def run_training(
             log.scalars(step, "charts", charts)
         if step % cfg.eval_every == 0 or last:
             log.evaluation(step, evaluate(), wall_offset + elapsed, trainer.train_success())
-        if step % cfg.checkpoint_every == 0 or last:
+        if last or (
+            step >= due and (trainer.between_episodes or step >= due + cfg.checkpoint_every)
+        ):
             save(wall_offset + elapsed)
+            due = _next_multiple(step, cfg.checkpoint_every)
         if step % 100 == 0 or last:
             bar.set_postfix(
                 fps=f"{fps:.0f}", success=f"{trainer.train_success():.2f}", refresh=False
             )
             bar.update(step - bar.n)
     bar.close()
+
+
+def _next_multiple(step: int, every: int) -> int:
+    """The first multiple of ``every`` after ``step``."""
+    return (step // every + 1) * every

@@ -43,9 +43,9 @@ class MetricsLog:
         if resume_step is not None and self.csv_path.is_file():
             with self.csv_path.open() as f:  # rows written after the checkpoint are dropped
                 self.rows = [
-                    {k: float(v) for k, v in row.items()}
+                    {k: int(v) if k == "timesteps" else float(v) for k, v in row.items()}
                     for row in csv.DictReader(f)
-                    if float(row["timesteps"]) <= resume_step
+                    if int(row["timesteps"]) <= resume_step
                 ]
         self.writer = SummaryWriter(str(self.out_dir / "tensorboard"), purge_step=resume_step)
         if resume_step is None:
