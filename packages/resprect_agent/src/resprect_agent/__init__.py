@@ -1,3 +1,5 @@
 """resprect_agent: SAC, residual SAC with warm-started critics (RESPRECT), baselines."""
 
-__all__: list[str] = []
+from resprect_agent.policy import TrainedPolicy
+
+__all__ = ["TrainedPolicy"]

@@ -6,19 +6,12 @@ python -m resprect_agent.evaluate --checkpoint RUN/checkpoints/last.pt --obj NAM
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import sys
 from pathlib import Path
 
-from resprect_agent.config import from_dict
-from resprect_agent.core.checkpoint import load_checkpoint
 from resprect_agent.core.evaluate import EvalResult, evaluate
-from resprect_agent.core.flatten import ObsFlattener
-from resprect_agent.core.sac import resolve_device
-from resprect_agent.env_factory import EnvSpec, make_env
 from resprect_agent.errors import ResprectError
-from resprect_agent.methods import Context, get_method
-from resprect_agent.methods.base_policy import BasePolicy, check_spaces
+from resprect_agent.policy import TrainedPolicy
 
 
 def evaluate_checkpoint(
@@ -30,21 +23,9 @@ def evaluate_checkpoint(
     max_episode_steps: int | None = None,
 ) -> EvalResult:
     """Success rate, mean return and length of the checkpoint's deterministic policy."""
-    contents = load_checkpoint(path)
-    method = get_method(contents["method"])
-    spec = EnvSpec(**contents["env_spec"])
-    spec = dataclasses.replace(
-        spec,
-        obj=obj or spec.obj,
-        max_episode_steps=max_episode_steps or spec.max_episode_steps,
-    )
-    dev = resolve_device(device)
-    ctx = Context(from_dict(contents["config"], str(path)), dev, seed, lambda o: make_env(spec, o))
-    ctx.base = contents["base"]
-    env = method.wrap_env(make_env(spec, None, str(dev)), ctx)
-    flatten = ObsFlattener(env.observation_space)
-    check_spaces(contents["spaces"], flatten, env.action_space, f"checkpoint {path}")
-    result = evaluate(env, BasePolicy(contents, dev), episodes, seed)
+    policy = TrainedPolicy.load(path, device)
+    env = policy.make_env(obj, max_episode_steps)
+    result = evaluate(env, policy, episodes, seed)
     env.close()
     return result
 
