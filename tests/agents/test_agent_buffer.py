@@ -183,6 +183,21 @@ def test_bad_capacity_and_empty_sampling_are_refused() -> None:
         ReplayBuffer(5, 3, 1, CPU).sample(4)
 
 
+def test_a_buffer_larger_than_the_free_memory_is_refused_before_allocating(monkeypatch) -> None:
+    from resprect_agent.core import buffer
+
+    assert buffer.available_bytes(CPU) > 0  # /proc/meminfo read on this machine
+    monkeypatch.setattr(buffer, "available_bytes", lambda device: 10**6)
+    # 1001 rows of 5 + 2 floats and a position: 36 bytes each, 36,036 in all, fits
+    assert len(ReplayBuffer(1000, 3, 2, CPU)) == 0
+    message = (
+        "a replay buffer of 100,000 transitions of 5 floats needs 3.6 MB, cpu has 1.0 MB "
+        "available; set buffer_size=22,222 or less"
+    )
+    with pytest.raises(ConfigError, match=message):
+        ReplayBuffer(100_000, 3, 2, CPU)
+
+
 @pytest.mark.parametrize("capacity", [500, 150])
 def test_trainer_stores_consecutive_steps_and_truncated_episodes_as_not_terminated(
     capacity: int,

@@ -39,6 +39,7 @@ class ReplayBuffer:
             raise ConfigError(f"replay buffer capacity is {capacity}; set buffer_size >= 1")
         self.capacity, self.obs_dim, self.act_dim, self.device = capacity, obs_dim, act_dim, device
         self.slots = capacity + 1
+        _check_fits(capacity, obs_dim + act_dim + 2, device)
         self._rows = torch.zeros(self.slots, obs_dim + act_dim + 2, device=device)
         # obs position of each transition, at its number % capacity
         self._positions = torch.zeros(capacity, dtype=torch.int64)
@@ -135,3 +136,33 @@ class ReplayBuffer:
             span = torch.arange(int(positions[0]), self._end + 1) % self.slots
             self._rows.index_copy_(0, span.to(self.device), rows.to(self.device))
             self._last_next = rows[-1, : self.obs_dim].clone()
+
+
+def _check_fits(capacity: int, width: int, device: torch.device) -> None:
+    """Raise before allocating a buffer the device cannot hold (it would fail hours later)."""
+    free = available_bytes(device)
+    row = 4 * width + 8  # float32 row, int64 position
+    need = (capacity + 1) * row
+    if free is not None and need > free:
+        raise ConfigError(
+            f"a replay buffer of {capacity:,} transitions of {width - 2} floats needs "
+            f"{_size(need)}, {device} has {_size(free)} available; "
+            f"set buffer_size={int(free * 0.8) // row:,} or less"
+        )
+
+
+def available_bytes(device: torch.device) -> int | None:
+    """Memory free for new tensors on ``device`` (None where it cannot be read)."""
+    if device.type == "cuda":
+        return torch.cuda.mem_get_info(device)[0]
+    try:
+        with open("/proc/meminfo") as f:
+            fields = dict(line.split(":", 1) for line in f)
+        return int(fields["MemAvailable"].split()[0]) * 1024
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def _size(n: int) -> str:
+    """Bytes in GB, or MB below one GB."""
+    return f"{n / 1e9:.1f} GB" if n >= 1e9 else f"{n / 1e6:.1f} MB"
