@@ -26,3 +26,7 @@ class SpaceMismatchError(ResprectError):
 
 class EnvSetupError(ResprectError):
     """The environment could not be made as asked (unknown id or object, unusable spaces)."""
+
+
+class RunFolderError(ResprectError):
+    """A folder given as a training run that lacks its config.json or metrics.csv."""

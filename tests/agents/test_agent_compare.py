@@ -1,0 +1,57 @@
+"""python -m resprect_agent.compare: runs grouped by method and object, mean curves, the table."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from agent_envs import base_checkpoint  # noqa: F401 (fixture)
+from resprect_agent.compare import main
+
+
+def fake_run(root: Path, method: str, seed: int, success: list[float], obj: str = "mug") -> Path:
+    """A run folder as the training CLI writes it, evaluations every 1000 steps."""
+    out = root / f"{method}-{obj}-{seed}"
+    out.mkdir()
+    config = {"method": method, "seed": seed, "env": {"id": "ICubGrasp-v0", "obj": obj}}
+    (out / "config.json").write_text(json.dumps(config))
+    lines = ["timesteps,success_rate,mean_return,episode_length,wall_time,train_success_rate"]
+    lines += [f"{1000 * (i + 1)},{s},{10 * s},100.0,1.0,{s}" for i, s in enumerate(success)]
+    (out / "metrics.csv").write_text("\n".join(lines) + "\n")
+    return out
+
+
+def test_groups_by_method_and_reports_final_values_and_speed(tmp_path, capsys) -> None:
+    runs = [
+        fake_run(tmp_path, "resprect", 0, [0.2, 0.6, 0.8]),
+        fake_run(tmp_path, "resprect", 1, [0.4, 0.4, 1.0]),
+        fake_run(tmp_path, "gpayn", 0, [0.0, 0.2, 0.4, 0.6]),  # a longer run: cut to the shared
+        fake_run(tmp_path, "gpayn", 1, [0.0, 0.0, 0.2]),
+    ]
+    out = tmp_path / "cmp.png"
+    assert main([*map(str, runs), "--out", str(out), "--reach", "0.5"]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    lines = capsys.readouterr().out.splitlines()
+    resprect, gpayn = lines[1].split(), lines[2].split()
+    # resprect: final mean (0.8 + 1.0) / 2, std 0.141; mean 0.5 first reached at step 2000
+    assert resprect == ["resprect", "2", "3000", "0.900", "+-", "0.141", "2000"]
+    assert gpayn == ["gpayn", "2", "3000", "0.300", "+-", "0.141", "never"]
+
+
+def test_labels_name_the_object_when_runs_cover_several(tmp_path, capsys) -> None:
+    runs = [fake_run(tmp_path, "sac", 0, [0.5], "mug"), fake_run(tmp_path, "sac", 0, [1.0], "box")]
+    args = [*map(str, runs), "--out", str(tmp_path / "c.png"), "--metric", "mean_return"]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "sac (mug)" in text and "sac (box)" in text and "final mean_return" in text
+
+
+def test_a_real_run_folder_and_bad_folders(tmp_path, base_checkpoint, capsys) -> None:  # noqa: F811
+    real = base_checkpoint.parent.parent
+    assert main([str(real), "--out", str(tmp_path / "r.png")]) == 0
+    assert capsys.readouterr().out.splitlines()[1].split()[:3] == ["sac", "1", "300"]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main([str(empty)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: {empty}: no config.json; give folders written by resprect_agent.train\n"
