@@ -5,6 +5,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from icub_grasp_env.envs.camera import offscreen_renderer
+
 RENDER_SIZE = (480, 640)  # (height, width) of "rgb_array" frames
 LOOKAT = (-0.3, 0.1, 1.0)  # the placement area, seen from in front of the robot
 DISTANCE, AZIMUTH, ELEVATION = 1.3, 200.0, -25.0
@@ -20,7 +22,7 @@ class SceneViewer:
         self._camera.distance, self._camera.azimuth = DISTANCE, AZIMUTH
         self._camera.elevation = ELEVATION
         if mode == "rgb_array":
-            self._renderer = mujoco.Renderer(model, *RENDER_SIZE)
+            self._renderer = offscreen_renderer(model, RENDER_SIZE)
         else:
             from mujoco import viewer  # needs a display: imported only for "human"
 
