@@ -55,3 +55,17 @@ def test_a_real_run_folder_and_bad_folders(tmp_path, base_checkpoint, capsys) ->
     assert main([str(empty)]) == 2
     err = capsys.readouterr().err
     assert err == f"error: {empty}: no config.json; give folders written by resprect_agent.train\n"
+
+
+def test_evaluation_only_runs_join_as_a_level(tmp_path, capsys) -> None:
+    demo = tmp_path / "demonstrations-mug-0"
+    demo.mkdir()
+    config = {"method": "demonstrations", "env": {"obj": "mug"}}
+    (demo / "config.json").write_text(json.dumps(config))
+    lines = ["timesteps,success_rate,mean_return,episode_length,wall_time,train_success_rate"]
+    (demo / "metrics.csv").write_text("\n".join([*lines, "0,0.7,7.0,600.0,0.0,nan"]) + "\n")
+    runs = [str(fake_run(tmp_path, "sac", 0, [0.1, 0.9])), str(demo)]
+    assert main([*runs, "--out", str(tmp_path / "c.png")]) == 0
+    table = capsys.readouterr().out.splitlines()
+    assert table[2].split() == ["demonstrations", "1", "0", "0.700", "+-", "0.000", "0"]
+    assert (tmp_path / "c.png").stat().st_size > 1000

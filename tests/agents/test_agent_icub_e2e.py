@@ -71,3 +71,11 @@ def test_unknown_object_is_a_one_line_error(tmp_path, capsys) -> None:
     code = main(["--method", "sac", "--obj", "no_such_thing", "--out", str(tmp_path), *TINY])
     err = capsys.readouterr().err
     assert code == 2 and "no_such_thing" in err and err.count("\n") == 1, err
+
+
+def test_a_comma_list_of_objects_is_the_env_list() -> None:
+    from resprect_agent.env_factory import EnvSpec, make_env
+
+    env = make_env(EnvSpec(obj="sugar_box,power_drill"))
+    assert env.unwrapped.object_names == ["sugar_box", "power_drill"]
+    env.close()

@@ -231,3 +231,38 @@ def test_resume_continues_a_warm_started_run(tmp_path, method, base_checkpoint) 
     assert final["progress"]["trainer"]["step"] == 120
     assert final["updates"] == 120 // 5 * 2  # train_freq 5, gradient_steps 2: the counter went on
     assert [r["timesteps"] for r in rows(tmp_path)] == [60, 120]
+
+
+def test_a_used_output_folder_is_refused_unless_resumed_or_overwritten(tmp_path, capsys) -> None:
+    assert train_run(tmp_path, "sac", steps=50) == 0
+    capsys.readouterr()
+    assert train_run(tmp_path, "sac", steps=30) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"error: {tmp_path} already holds a run; add --resume to continue it, --overwrite to "
+        "replace it, or give another --out\n"
+    )
+    assert rows(tmp_path)[-1]["timesteps"] == 50  # untouched
+    assert train_run(tmp_path, "sac", "--overwrite", steps=30) == 0
+    assert [r["timesteps"] for r in rows(tmp_path)] == [30]
+    assert load_checkpoint(tmp_path)["progress"]["trainer"]["step"] == 30  # a run folder loads
+    assert train_run(tmp_path, "sac", "--resume", steps=60) == 0
+    assert "resuming" in capsys.readouterr().out
+
+
+def test_a_failed_start_writes_no_folder(tmp_path, capsys) -> None:
+    out = tmp_path / "never"
+    from resprect_agent.train import main
+
+    args = ["--method", "sac", "--env", "NoSuchEnv-v9", "--out", str(out), *TINY]
+    assert main(args) == 2
+    assert "cannot make env 'NoSuchEnv-v9'" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_flags_a_method_ignores_get_a_note(tmp_path, base_checkpoint, capsys) -> None:  # noqa: F811
+    assert train_run(tmp_path / "s", "sac", "--base", str(base_checkpoint), steps=20) == 0
+    assert "note: method sac ignores --base\n" in capsys.readouterr().err
+    extra = ["--base", str(base_checkpoint), "--set", "hidden_sizes=32,32"]
+    assert train_run(tmp_path / "p", "pretrained", *extra, steps=20) == 0
+    assert "note: method pretrained ignores --total-timesteps\n" in capsys.readouterr().err

@@ -111,10 +111,14 @@ def plot(groups: list[Group], metric: str, out: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for g in groups:
         vals = g.values(metric)
+        runs = f"{len(g.runs)} run{'s' if len(g.runs) > 1 else ''}"
+        if g.steps == [0]:  # evaluation-only methods (pretrained, demonstrations): a level
+            ax.axhline(statistics.fmean(vals[0]), ls="--", label=f"{g.label} ({runs}, fixed)")
+            continue
         line = ax.plot(g.steps, [statistics.fmean(v) for v in vals], "o-", ms=3)[0]
         lo, hi = [min(v) for v in vals], [max(v) for v in vals]
         ax.fill_between(g.steps, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
-        line.set_label(f"{g.label} ({len(g.runs)} runs)")
+        line.set_label(f"{g.label} ({runs})")
     ax.set(xlabel="env steps", ylabel=metric.replace("_", " "))
     if "success" in metric:
         ax.set_ylim(-0.05, 1.05)
@@ -126,12 +130,16 @@ def plot(groups: list[Group], metric: str, out: Path) -> None:
     write_atomic(out, buf.getvalue())
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """The module docstring as written, and each option's default."""
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; bad input exits with status 2 and one line on stderr."""
     p = argparse.ArgumentParser(
         prog="python -m resprect_agent.compare",
         description=__doc__.split("\n\n")[0],
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=HelpFormatter,
         epilog=__doc__.split("\n\n", 2)[2],
     )
     p.add_argument("runs", nargs="+", type=Path, help="run folders (each with metrics.csv)")

@@ -40,8 +40,9 @@ def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.
     if spec.id.startswith("ICubGrasp"):
         register_icub()
     kwargs: dict[str, Any] = {}
-    if (obj or spec.obj) is not None:
-        kwargs["obj"] = obj or spec.obj
+    name = obj or spec.obj
+    if name is not None:  # "a,b" on the command line is the env's list ["a", "b"]
+        kwargs["obj"] = name.split(",") if "," in name else name
     if spec.features != "none":
         kwargs["obs_mode"] = "pixels"
     if spec.max_episode_steps is not None:

@@ -35,13 +35,19 @@ def main(argv: list[str] | None = None) -> int:
     from icub_grasp_env.errors import IcubGraspError
 
     p = argparse.ArgumentParser(prog="python -m resprect_agent.evaluate", description=__doc__)
-    p.add_argument("--checkpoint", type=Path, required=True)
+    p.add_argument(
+        "--checkpoint", type=Path, required=True, help="checkpoint file, or a run folder"
+    )
     p.add_argument("--obj", help="object (default: the one it was trained on)")
-    p.add_argument("--episodes", type=int, default=100)
-    p.add_argument("--seed", type=int, default=10_000, help="seed of the first episode")
-    p.add_argument("--device", default="cpu")
+    p.add_argument("--episodes", type=int, default=100, help="seeded episodes (default 100)")
+    p.add_argument(
+        "--seed", type=int, default=10_000, help="seed of the first episode (default 10000)"
+    )
+    p.add_argument("--device", default="cpu", help="torch device (default cpu)")
     p.add_argument("--max-episode-steps", type=int)
     args = p.parse_args(argv)
+    if args.episodes < 1:
+        p.error(f"--episodes is {args.episodes}; give 1 or more")
     try:
         r = evaluate_checkpoint(
             args.checkpoint, args.obj, args.episodes, args.seed, args.device, args.max_episode_steps

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import random
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -22,6 +23,7 @@ from resprect_agent.config import PRESETS, Config, from_dict, load_config, to_di
 from resprect_agent.core.buffer import ReplayBuffer
 from resprect_agent.core.checkpoint import (
     AGENT_PARTS,
+    LAST,
     checkpoint_contents,
     load_agent_state,
     load_checkpoint,
@@ -51,14 +53,19 @@ def parser() -> argparse.ArgumentParser:
         "--base", type=Path, help="base policy checkpoint (residual, resprect, finetune, ...)"
     )
     p.add_argument("--total-timesteps", type=int, help="overrides the config's total_timesteps")
-    p.add_argument("--preset", default="paper", help=f"config preset: {', '.join(PRESETS)}")
+    p.add_argument(
+        "--preset", default="paper", help=f"config preset: {', '.join(PRESETS)} (default paper)"
+    )
     p.add_argument("--config", type=Path, help="TOML or JSON file of config values")
     p.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="config override"
     )
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
     p.add_argument("--out", type=Path, help="output folder (default runs/METHOD-OBJ-SEED)")
     p.add_argument("--resume", action="store_true", help="continue from OUT/checkpoints/last.pt")
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace the run already in OUT (else refused)"
+    )
     p.add_argument("--device", help="overrides the config's device (cpu, cuda, auto)")
     p.add_argument("--max-episode-steps", type=int, help="cap episodes (default: the env's)")
     p.add_argument("--features", choices=FEATURES, default="none", help="visual features (pixels)")
@@ -107,8 +114,8 @@ def train(args: argparse.Namespace) -> Path:
         args.out
         or Path("runs") / f"{method.name}-{(args.obj or args.env).replace(',', '+')}-{args.seed}"
     )
-    last = out / "checkpoints" / "last.pt"
-    resumed = load_checkpoint(last) if args.resume else None
+    last = out / LAST
+    resumed = load_checkpoint(last) if check_arguments(args, method, out) else None
     if resumed is not None:
         if resumed["method"] != method.name:
             raise ConfigError(
@@ -128,6 +135,11 @@ def train(args: argparse.Namespace) -> Path:
         torch.set_num_threads(config.torch_threads)
     device = resolve_device(config.device)
     ctx = Context(config, device, args.seed, lambda obj: make_env(spec, obj, str(device)), base)
+    eval_env = method.wrap_env(make_env(spec, None, str(device)), ctx)
+    env = method.wrap_env(make_env(spec, None, str(device)), ctx) if method.trains else None
+    # the folder is written only now that the config, base and envs are known to be good
+    if args.overwrite and out.is_dir():
+        shutil.rmtree(out)
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(
         out / "config.json",
@@ -136,12 +148,10 @@ def train(args: argparse.Namespace) -> Path:
             indent=2,
         ).encode(),
     )
-    eval_env = method.wrap_env(make_env(spec, None, str(device)), ctx)
     hparams = {"method": method.name, "seed": args.seed, "obj": args.obj, **to_dict(config)}
-    if not method.trains:
+    if env is None:
         evaluate_only(method, eval_env, ctx, MetricsLog(out, hparams))
         return out
-    env = method.wrap_env(make_env(spec, None, str(device)), ctx)
     env.action_space.seed(args.seed)
 
     flatten = ObsFlattener(env.observation_space)
@@ -160,6 +170,7 @@ def train(args: argparse.Namespace) -> Path:
         wall = resumed["progress"]["wall_time"]
         env.reset(seed=args.seed)  # creates the env's generator, then its saved state replaces it
         set_rng_states(resumed["rng"], env)
+        print(f"resuming {out} at step {trainer.step} of {config.total_timesteps}")
     else:
         method.warm_start(agent, flatten, env, ctx)
         method.before_training(trainer, ctx)
@@ -184,6 +195,31 @@ def train(args: argparse.Namespace) -> Path:
     )
     log.close()
     return out
+
+
+def check_arguments(args: argparse.Namespace, method: Method, out: Path) -> bool:
+    """Whether to resume. Flags the method ignores get a note (sweeps pass one set of flags to
+    every method); an output folder already holding a run is refused before any work."""
+    ignored = []
+    if args.base is not None and not method.needs_base:
+        ignored.append("--base")
+    if not method.trains:
+        given = {"--total-timesteps": args.total_timesteps is not None, "--resume": args.resume}
+        ignored += [flag for flag, on in given.items() if on]
+    if ignored:
+        print(f"note: method {method.name} ignores {', '.join(ignored)}", file=sys.stderr)
+    resume = args.resume and method.trains
+    if resume and args.overwrite:
+        raise ConfigError("--resume continues the run in --out, --overwrite replaces it: pick one")
+    used = (out / "config.json").is_file()
+    if used and not (resume or args.overwrite):
+        raise ConfigError(
+            f"{out} already holds a run; add --resume to continue it, --overwrite to replace it, "
+            "or give another --out"
+        )
+    if args.overwrite and out.is_dir() and not used:
+        raise ConfigError(f"--overwrite replaces run folders only; {out} has no config.json")
+    return resume
 
 
 def evaluate_only(method: Method, env: gym.Env, ctx: Context, log: MetricsLog) -> None:

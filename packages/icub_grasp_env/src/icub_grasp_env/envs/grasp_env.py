@@ -121,8 +121,11 @@ class ICubGraspEnv(gym.Env):
 
     ## Vectorised use
 
-    `gymnasium.vector.SyncVectorEnv` works as is; with `AsyncVectorEnv` pass `context="spawn"`
-    (or "forkserver"): the offscreen GL contexts of a parent process do not survive a fork.
+    `gymnasium.vector.SyncVectorEnv` works as is, and so does `AsyncVectorEnv` (through
+    `gym.make_vec(..., vectorization_mode="async")`): the head camera makes its GL context on the
+    first render, in the worker. With EGL, a process that has already rendered (reset an env) must
+    not fork workers, since EGL does not survive a fork: such a worker stops with an error saying
+    so; start the workers with `context="spawn"` there.
 
     ## Version History
 
@@ -262,7 +265,7 @@ class ICubGraspEnv(gym.Env):
         self._steps = 0
 
     def step(self, action: np.ndarray):
-        """Apply one action for `frame_skip` physics steps; reward and end as SPEC section 6."""
+        """Apply one action for `frame_skip` physics steps; reward and ends as in the class doc."""
         data = self.data
         scaled = self._mapping.scale(action)
         cartesian = scaled[:6]

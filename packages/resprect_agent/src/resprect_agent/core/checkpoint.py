@@ -116,9 +116,17 @@ def save_checkpoint(path: Path, contents: dict[str, Any]) -> None:
         raise
 
 
+LAST = Path("checkpoints") / "last.pt"  # a run folder's checkpoint
+
+
 def load_checkpoint(path: Path) -> dict[str, Any]:
-    """The contents of a checkpoint; a missing, corrupt or foreign file raises a one-line error."""
+    """The contents of a checkpoint file (or of a run folder's last one); a missing, corrupt or
+    foreign file raises a one-line error."""
     path = Path(path)
+    if path.is_dir():  # a run folder stands for its last checkpoint
+        if not (path / LAST).is_file():
+            raise CheckpointError(f"{path} is a folder without {LAST}; give a checkpoint file")
+        path = path / LAST
     if not path.is_file():
         raise CheckpointError(f"checkpoint {path} does not exist")
     try:
