@@ -57,9 +57,12 @@ def test_reconversion_is_skipped_until_source_or_options_change(
     assert convert(*args) == 0
     xml = library / "block" / "object.xml"
     stamp = xml.stat().st_mtime_ns
-    capsys.readouterr()
+    first = capsys.readouterr().out
+    assert "block: 1 collision part (" in first  # a box is its own convex part
+    assert f"library: {library} (1 converted, 0 unchanged)" in first
     assert convert(*args) == 0
-    assert "unchanged, skipped" in capsys.readouterr().out
+    again = capsys.readouterr().out
+    assert "block: unchanged, skipped" in again and "(0 converted, 1 unchanged)" in again
     assert xml.stat().st_mtime_ns == stamp
     assert convert(*args, "--threshold", "0.2") == 0
     assert "unchanged, skipped" not in capsys.readouterr().out

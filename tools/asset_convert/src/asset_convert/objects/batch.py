@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import multiprocessing
+import sys
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -36,6 +37,12 @@ class Outcome:
     seconds: float
     parts: int | None
 
+    def __str__(self) -> str:
+        if self.skipped:
+            return f"{self.name}: unchanged, skipped ({self.seconds:.1f} s)"
+        plural = "" if self.parts == 1 else "s"
+        return f"{self.name}: {self.parts} collision part{plural} ({self.seconds:.1f} s)"
+
 
 def run_job(job: Job, library: Path, options: ConvertOptions) -> Outcome:
     """Convert one job unless the library already holds it from the same source and options."""
@@ -52,19 +59,25 @@ def run_job(job: Job, library: Path, options: ConvertOptions) -> Outcome:
 def run_jobs(
     jobs: list[Job], library: Path, options: ConvertOptions, n_jobs: int = 1
 ) -> list[Outcome]:
-    """Run `jobs` into `library` with a progress bar, `n_jobs` processes at a time."""
+    """Run `jobs` into `library` with a progress bar (on a terminal) and a line per finished
+    object (always, flushed, so that logs show progress too), `n_jobs` processes at a time."""
     outcomes: list[Outcome] = []
+
+    def done(outcome: Outcome, bar: tqdm) -> None:
+        outcomes.append(outcome)
+        bar.write(str(outcome))
+        sys.stdout.flush()
+        bar.update()
+
     with tqdm(total=len(jobs), desc="objects", unit="obj", disable=None) as bar:
         if n_jobs <= 1:
             for job in jobs:
                 bar.set_postfix_str(job.name)
-                outcomes.append(run_job(job, library, options))
-                bar.update()
+                done(run_job(job, library, options), bar)
             return outcomes
         context = multiprocessing.get_context("spawn")  # CoACD / MuJoCo threads do not survive fork
         with ProcessPoolExecutor(max_workers=n_jobs, mp_context=context) as pool:
             futures = [pool.submit(run_job, job, library, options) for job in jobs]
             for future in as_completed(futures):
-                outcomes.append(future.result())
-                bar.update()
+                done(future.result(), bar)
     return outcomes

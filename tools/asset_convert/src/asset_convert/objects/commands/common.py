@@ -76,8 +76,6 @@ def library_from(args: argparse.Namespace) -> Path:
 
 
 def print_summary(outcomes: list[Outcome], library: Path) -> None:
-    """One line per object, then where the library is."""
-    for outcome in outcomes:
-        what = "unchanged, skipped" if outcome.skipped else f"{outcome.parts} parts"
-        print(f"{outcome.name}: {what} ({outcome.seconds:.1f} s)")
-    print(f"library: {library}")
+    """Where the library is and what changed (each object's line came as it finished)."""
+    converted = sum(not o.skipped for o in outcomes)
+    print(f"library: {library} ({converted} converted, {len(outcomes) - converted} unchanged)")
