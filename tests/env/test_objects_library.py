@@ -114,3 +114,22 @@ def test_first_resting_pose_is_the_object_standing_as_modelled() -> None:
     assert tilt < 5.0
     assert 0.25 * asset.size[2] < asset.resting_heights[0] < 0.5 * asset.size[2]
     assert len(asset.resting_poses) >= 2  # it can also lie on its side
+
+
+def test_the_listing_cli_says_what_each_name_resolves_to(
+    _tmp_dirs: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from icub_grasp_env.objects.__main__ import main as list_cli
+
+    mesh = _tmp_dirs / "mug.stl"
+    trimesh.creation.cylinder(radius=0.04, height=0.1).export(mesh)
+    assert asset_convert(["mesh", str(mesh), "--name", "mug", "--mass", "0.3"]) == 0
+    capsys.readouterr()
+    assert list_cli([]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith(f"library: {_tmp_dirs / 'library'}")
+    assert "set 'library': 1 objects" in lines and "set 'ycb_video': 7 objects" in lines
+    rows = {line.split()[0]: line.split()[1:3] for line in lines if line.startswith("  ")}
+    assert rows["mug"] == ["mesh", "0.300"] and rows["sugar_box"][0] == "proxy"
+    assert "proc_000" not in rows
+    assert lines[-1].endswith("... and 128 procedural shapes proc_000..proc_127")
