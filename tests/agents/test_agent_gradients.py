@@ -66,8 +66,11 @@ def test_actor_backward_matches_autograd() -> None:
 def autograd_update(agent: SAC, batch: Batch) -> None:
     """The textbook SAC update (as Stable-Baselines3 and CleanRL order it), by autograd."""
     alpha = agent.log_alpha.detach().exp()
+    # a' ~ pi(s') and a ~ pi(s) from one draw of the noise, in the order the update draws it
+    n = batch.obs.shape[0]
+    actions, log_probs, _ = agent.actor.sample(torch.cat([batch.next_obs, batch.obs]))
+    (next_action, action), (next_log_prob, log_prob) = actions.split(n), log_probs.split(n)
     with torch.no_grad():
-        next_action, next_log_prob, _ = agent.actor.sample(batch.next_obs)
         next_q, _ = agent.critic_target.q(agent.critic_inputs(batch.next_obs, next_action))
         soft = next_q.min(0).values - alpha * next_log_prob
         target = batch.rewards + agent.config.gamma * (1 - batch.terminated) * soft
@@ -75,7 +78,6 @@ def autograd_update(agent: SAC, batch: Batch) -> None:
     agent.critic_optimizer.zero_grad()
     ((q - target) ** 2).mean(1).sum().backward()
     agent.critic_optimizer.step()
-    action, log_prob, _ = agent.actor.sample(batch.obs)
     q_pi, _ = agent.critic.q(agent.critic_inputs(batch.obs, action))
     actor_loss = (alpha * log_prob - q_pi.min(0).values).mean()
     alpha_loss = -(agent.log_alpha * (log_prob.detach() + agent.target_entropy)).mean()
@@ -123,8 +125,8 @@ def test_update_gradients_match_the_autograd_update(critic_input: str) -> None:
 
     if critic_input == "total_action":  # the actions of the actor loss: some totals clip
         torch.manual_seed(7)
-        reference.actor.sample(batch.next_obs)
-        total = batch.obs[:, 2:3] + reference.actor.sample(batch.obs)[0]
+        both = reference.actor.sample(torch.cat([batch.next_obs, batch.obs]))[0]
+        total = batch.obs[:, 2:3] + both[len(batch.obs) :]
         assert 0 < int((total.abs() > 1).sum()) < len(total)
 
 

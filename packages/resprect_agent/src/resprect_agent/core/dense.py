@@ -75,13 +75,13 @@ def backward(
     return None
 
 
-def select_rows(tape: Tape, rows: torch.Tensor) -> Tape:
-    """The tape of the same forward restricted to some batch rows (for a sparse backward)."""
-    return Tape(
-        [a.index_select(0, rows) for a in tape.inputs],
-        tape.weights,
-        tape.output.index_select(0, rows),
-    )
+def select_rows(tape: Tape, rows: torch.Tensor | slice) -> Tape:
+    """The tape of the same forward restricted to some batch rows (for a sparse backward).
+
+    A slice of rows gives views, an index tensor copies.
+    """
+    take = (lambda a: a[rows]) if isinstance(rows, slice) else (lambda a: a.index_select(0, rows))
+    return Tape([take(a) for a in tape.inputs], tape.weights, take(tape.output))
 
 
 def _through_relu(grad: torch.Tensor, relu_output: torch.Tensor) -> torch.Tensor:

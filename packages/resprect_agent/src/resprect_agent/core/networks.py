@@ -41,6 +41,14 @@ class ActorTape(NamedTuple):
     squashed: torch.Tensor  # tanh(mean + std * noise)
     log_std_tanh: torch.Tensor  # tanh of the log-std head's output
 
+    def rows(self, rows: slice) -> ActorTape:
+        """The tape of the same forward restricted to a range of batch rows (views)."""
+        return ActorTape(
+            dense.select_rows(self.trunk, rows),
+            dense.select_rows(self.heads, rows),
+            *(t[rows] for t in self[2:]),
+        )
+
 
 class Actor(nn.Module):
     """Squashed Gaussian policy: tanh of a reparameterised Gaussian, scaled to the action bounds."""

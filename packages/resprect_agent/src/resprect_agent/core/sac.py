@@ -137,7 +137,12 @@ class SAC:
         """
         dtype, n = self._dtype(), batch.obs.shape[0]
         alpha = self.log_alpha.exp()
-        next_action, next_log_prob, _ = self.actor.sample(batch.next_obs, dtype)
+        # the actor is not stepped before its loss, so one forward samples a' ~ pi(s') for the
+        # TD target and a ~ pi(s) for the actor loss (as SB3 does, in two calls)
+        actions, log_probs, actor_tape = self.actor.sample(
+            torch.cat([batch.next_obs, batch.obs]), dtype
+        )
+        (next_action, action), (next_log_prob, log_prob) = actions.split(n), log_probs.split(n)
         next_q, _ = self.critic_target.q(self.critic_inputs(batch.next_obs, next_action), dtype)
         soft_next = next_q.min(0).values - alpha * next_log_prob
         target = batch.rewards + self.config.gamma * (1 - batch.terminated) * soft_next
@@ -151,11 +156,10 @@ class SAC:
 
         # actor loss: mean(alpha log_prob - min Q(s, a~pi)) through the just-updated critics;
         # alpha loss: -mean(log_alpha (log_prob + target entropy))
-        action, log_prob, actor_tape = self.actor.sample(batch.obs, dtype)
         _, tapes = self.critic.q(self.critic_inputs(batch.obs, action), dtype)
         q_pi, grad_critic_action = self.critic.input_grad_of_min(tapes, -1.0 / n, action.shape[1])
         grad_action = self.critic_inputs.action_grad(batch.obs, action, grad_critic_action)
-        self.actor.backward(actor_tape, grad_action, alpha / n)
+        self.actor.backward(actor_tape.rows(slice(n, None)), grad_action, alpha / n)
         actor_loss = (alpha * log_prob - q_pi).mean()
         entropy_gap = log_prob.mean() + self.target_entropy
         self.log_alpha.grad = -entropy_gap
