@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from agent_envs import base_checkpoint  # noqa: F401 (fixture)
 from resprect_agent.compare import main
 
@@ -69,3 +70,23 @@ def test_evaluation_only_runs_join_as_a_level(tmp_path, capsys) -> None:
     table = capsys.readouterr().out.splitlines()
     assert table[2].split() == ["demonstrations", "1", "0", "0.700", "+-", "0.000", "0"]
     assert (tmp_path / "c.png").stat().st_size > 1000
+
+
+def test_corrupt_run_files_and_a_bad_level_are_one_line_errors(tmp_path, capsys) -> None:
+    run = fake_run(tmp_path, "sac", 0, [0.5])
+    (run / "metrics.csv").write_text("timesteps,success_rate\nabc,0.5\n")
+    assert main([str(run)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {run}/metrics.csv is not a metrics table")
+    assert err.count("\n") == 1
+    (run / "config.json").write_text("{not json")
+    assert main([str(run)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {run}/config.json is not a run's config")
+    assert err.count("\n") == 1
+    good = fake_run(tmp_path, "sac", 1, [0.5])
+    with pytest.raises(SystemExit) as exit_:
+        main([str(good), "--reach", "nan"])
+    assert exit_.value.code == 2 and "--reach is nan" in capsys.readouterr().err
+    out = tmp_path / "new" / "folder" / "c.png"
+    assert main([str(good), "--out", str(out)]) == 0 and out.is_file()

@@ -16,6 +16,7 @@ import argparse
 import csv
 import io
 import json
+import math
 import statistics
 import sys
 from dataclasses import dataclass
@@ -62,13 +63,24 @@ def read_run(path: Path) -> Run:
     for name in ("config.json", "metrics.csv"):
         if not (path / name).is_file():
             raise RunFolderError(f"{path}: no {name}; give folders written by resprect_agent.train")
-    config = json.loads((path / "config.json").read_text())
-    env = config.get("env", {})
-    with (path / "metrics.csv").open() as f:
-        rows = {int(r["timesteps"]): {k: float(v) for k, v in r.items()} for r in csv.DictReader(f)}
+    try:
+        config = json.loads((path / "config.json").read_text())
+        method, env = config["method"], config.get("env", {})
+    except (ValueError, KeyError, TypeError) as err:
+        raise RunFolderError(f"{path}/config.json is not a run's config ({err!r})") from None
+    try:
+        with (path / "metrics.csv").open() as f:
+            rows = {
+                int(r["timesteps"]): {k: float(v) for k, v in r.items()}
+                for r in csv.DictReader(f)
+            }
+    except (ValueError, KeyError, TypeError) as err:
+        raise RunFolderError(
+            f"{path}/metrics.csv is not a metrics table of resprect_agent.train ({err!r})"
+        ) from None
     if not rows:
         raise RunFolderError(f"{path}: metrics.csv has no evaluation yet")
-    return Run(path, config["method"], env.get("obj") or env.get("id", "?"), rows)
+    return Run(path, method, env.get("obj") or env.get("id", "?"), rows)
 
 
 def group_runs(runs: list[Run]) -> list[Group]:
@@ -147,6 +159,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--metric", choices=METRICS, default="success_rate")
     p.add_argument("--reach", type=float, default=0.5, help="level for the 'reaches' column")
     args = p.parse_args(argv)
+    if not math.isfinite(args.reach):
+        p.error(f"--reach is {args.reach}; give a finite level such as 0.5")
     try:
         groups = group_runs([read_run(path) for path in args.runs])
         for g in groups:
@@ -155,6 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     except ResprectError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    args.out.parent.mkdir(parents=True, exist_ok=True)
     plot(groups, args.metric, args.out)
     print(table(groups, args.metric, args.reach))
     print(f"wrote {args.out}")
