@@ -71,8 +71,7 @@ def read_run(path: Path) -> Run:
     try:
         with (path / "metrics.csv").open() as f:
             rows = {
-                int(r["timesteps"]): {k: float(v) for k, v in r.items()}
-                for r in csv.DictReader(f)
+                int(r["timesteps"]): {k: float(v) for k, v in r.items()} for r in csv.DictReader(f)
             }
     except (ValueError, KeyError, TypeError) as err:
         raise RunFolderError(

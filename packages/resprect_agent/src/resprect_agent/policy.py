@@ -68,8 +68,6 @@ class TrainedPolicy:
         """The deterministic action (the squashed mean) for one observation of ``make_env()``."""
         return self._actor(obs)
 
-    @torch.no_grad()
     def sample(self, obs: Any) -> np.ndarray:
         """An action drawn from the policy's squashed Gaussian (draws from torch's generator)."""
-        x = torch.as_tensor(self._actor.flatten(obs), device=self.device).unsqueeze(0)
-        return self._actor.actor(x)[0][0].cpu().numpy()
+        return self._actor.act(obs, deterministic=False)

@@ -62,11 +62,16 @@ class BasePolicy:
         self.device = device
         self.contents = {k: contents[k] for k in ("actor", "config", "spaces")}
 
-    @torch.no_grad()
     def __call__(self, obs: Any) -> np.ndarray:
         """The base action (the actor's mean) for one env observation."""
+        return self.act(obs, deterministic=True)
+
+    @torch.no_grad()
+    def act(self, obs: Any, deterministic: bool) -> np.ndarray:
+        """The actor's mean action, or one drawn from its squashed Gaussian (torch's generator)."""
         x = torch.as_tensor(self.flatten(obs), device=self.device).unsqueeze(0)
-        return self.actor(x)[2][0].cpu().numpy()
+        sample, _, mean = self.actor(x)
+        return (mean if deterministic else sample)[0].cpu().numpy()
 
 
 def base_policy_for(env: gym.Env, contents: dict[str, Any], device: torch.device) -> BasePolicy:
