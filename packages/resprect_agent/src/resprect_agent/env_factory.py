@@ -42,7 +42,10 @@ def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.
     kwargs: dict[str, Any] = {}
     name = obj or spec.obj
     if name is not None:  # "a,b" on the command line is the env's list ["a", "b"]
-        kwargs["obj"] = name.split(",") if "," in name else name
+        names = [n.strip() for n in name.split(",") if n.strip()]
+        if not names:
+            raise EnvSetupError(f"--obj {name!r} names no object; give a name or a comma list")
+        kwargs["obj"] = names if "," in name else names[0]
     if spec.features != "none":
         kwargs["obs_mode"] = "pixels"
     if spec.max_episode_steps is not None:

@@ -84,5 +84,9 @@ def resolve(name_or_path: str | Path) -> ObjectAsset:
         return ObjectAsset.from_entry(builtin_library(), ensure_builtin(short))
     known = list_objects() + [row.object_id for row in YCB_VIDEO]
     close = difflib.get_close_matches(text, known, n=5, cutoff=0.5)
-    hint = f"close matches: {', '.join(close)}" if close else "see list_objects()"
+    hint = (
+        f"close matches: {', '.join(close)}"
+        if close
+        else "`python -m icub_grasp_env.objects` lists the known ones"
+    )
     raise UnknownObjectError(f"unknown object {text!r}; {hint}")
