@@ -26,7 +26,8 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
         "--threshold",
         type=float,
         default=DEFAULTS.collision.threshold,
-        help="CoACD concavity threshold (lower: tighter collision, slower)",
+        help="CoACD concavity threshold, lower: tighter collision, slower (ycb: metres of "
+        "concavity a part may fill, default 0.004; mesh, mso: CoACD's size-relative units)",
     )
     parser.add_argument(
         "--max-parts",
