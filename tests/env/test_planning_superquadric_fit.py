@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from icub_grasp_env.planning import Superquadric, fit_superquadric
-from icub_grasp_env.planning.superquadric_fit import SuperquadricResiduals
+from icub_grasp_env.planning.superquadric_fit import SuperquadricResiduals, _start_frames
 from scipy.spatial.transform import Rotation
 
 SHAPES = {"box": (0.1, 0.1), "cylinder": (0.1, 1.0), "ellipsoid": (1.0, 1.0)}
@@ -141,3 +141,16 @@ def test_fit_rejects_bad_clouds(points: np.ndarray, message: str) -> None:
 def test_fit_rejects_too_small_a_sample() -> None:
     with pytest.raises(ValueError, match="max_points must be at least 10"):
         fit_superquadric(np.random.default_rng(0).normal(size=(50, 3)), max_points=5)
+
+
+def test_starts_are_the_principal_frames_and_an_upright_one() -> None:
+    """Four right-handed start frames; the last has world z as its local z (objects on a table)."""
+    cloud = np.random.default_rng(8).normal(scale=[0.05, 0.03, 0.02], size=(500, 3))
+    cloud = cloud @ Rotation.from_euler("xyz", [0.5, -0.4, 1.0]).as_matrix().T
+    center, frames = _start_frames(cloud)
+    np.testing.assert_allclose(center, cloud.mean(axis=0))
+    assert len(frames) == 4
+    for frame in frames:
+        np.testing.assert_allclose(frame.T @ frame, np.eye(3), atol=1e-12)
+        assert np.linalg.det(frame) == pytest.approx(1.0)
+    np.testing.assert_allclose(frames[3][:, 2], [0.0, 0.0, 1.0])

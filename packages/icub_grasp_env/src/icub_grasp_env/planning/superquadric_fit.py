@@ -18,8 +18,9 @@ EXPONENT_BOUNDS = (0.1, 2.0)  # e1, e2: 0.1 is box-like, 1 ellipsoid, 2 octahedr
 INITIAL_EXPONENTS = 1.0
 MIN_POINTS = 10
 SHAPE_POINTS = 5000  # at most this many points set the principal axes, extents and bounds
-SCREEN_NFEV = 8  # evaluations each start gets before only the lowest-cost ones go on
-FINISHED_STARTS = 2  # starts run to convergence after the screening
+FIT_POINTS = 400  # default `max_points`: the points of the final, converged fit
+START_POINTS = 100  # the first this many of them choose among the starts
+START_NFEV = 12  # evaluations each start gets on START_POINTS; the lowest cost goes on
 MAX_NFEV = 200
 SIZE_ALLOWANCE = 0.002  # m, noise allowance of a half size over the cloud's half extent
 
@@ -86,14 +87,22 @@ class SuperquadricResiduals:
         return jac
 
 
-def _principal_frames(points: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Barycentre and the three right-handed principal frames, each with another axis as local z."""
+def _start_frames(points: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Barycentre and four right-handed start frames: the three principal frames, each with
+    another axis as local z, and an upright one (local z = world z, x the main horizontal axis).
+
+    A partial view's principal axes can all lie 37 degrees or more off a standing can's axis;
+    the upright frame starts the objects standing on a table (world z up) near their axis.
+    """
     center = points.mean(axis=0)
     _, vecs = np.linalg.eigh(np.cov((points - center).T))
     frames = []
     for z in range(3):
         x_axis, y_axis = vecs[:, (z + 1) % 3], vecs[:, (z + 2) % 3]
         frames.append(np.stack([x_axis, y_axis, np.cross(x_axis, y_axis)], axis=1))
+    _, flat = np.linalg.eigh(np.cov((points - center)[:, :2].T))
+    x_axis, up = np.array([flat[0, 1], flat[1, 1], 0.0]), np.array([0.0, 0.0, 1.0])
+    frames.append(np.stack([x_axis, np.cross(up, x_axis), up], axis=1))
     return center, frames
 
 
@@ -137,42 +146,43 @@ def _solve(problem: SuperquadricResiduals, x0: np.ndarray, bounds, max_nfev: int
 def _best_start(
     points: np.ndarray, cloud: np.ndarray, box: tuple[np.ndarray, np.ndarray], extent: float
 ) -> tuple[SuperquadricResiduals, np.ndarray]:
-    """Screen the three principal-axis starts, finish the best two, return the better solution."""
-    center, frames = _principal_frames(cloud)
-    problems, screened = [], []
-    for r0 in frames:
+    """Run each start for START_NFEV evaluations, return the problem and solution of lowest cost.
+
+    Every start runs (ranked after 8 evaluations, a can's upright start lost to a lying one that
+    converged at 60 times its cost); the budget cuts the slow box-like starts of a non-convex
+    object (the drill), which took up to 200 evaluations each to converge.
+    """
+    center, frames = _start_frames(cloud)
+    runs = []
+    for k, r0 in enumerate(frames):
         problem = SuperquadricResiduals(points, r0)
         half = _half_extents(cloud, center, r0)
-        bounds = _bounds(box, half, extent)
         x0 = np.concatenate([half, [INITIAL_EXPONENTS] * 2, center, np.zeros(3)])
-        problems.append((problem, bounds))
-        screened.append(_solve(problem, x0, bounds, SCREEN_NFEV))
-    finished = []
-    for k in np.argsort([r.cost for r in screened])[:FINISHED_STARTS]:
-        problem, bounds = problems[k]
-        result = screened[k]
-        if result.status == 0:  # the screening budget ran out: run on to convergence
-            result = _solve(problem, result.x, bounds, MAX_NFEV)
-        finished.append((result.cost, int(k), result.x))
-    _, best, x = min(finished, key=lambda item: item[:2])
-    return problems[best][0], x
+        result = _solve(problem, x0, _bounds(box, half, extent), START_NFEV)
+        runs.append((result.cost, k, problem, result.x))
+    _, _, problem, x = min(runs, key=lambda run: run[:2])
+    return problem, x
 
 
 def fit_superquadric(
-    points: np.ndarray, *, max_points: int = 100, rng: np.random.Generator | None = None
+    points: np.ndarray, *, max_points: int = FIT_POINTS, rng: np.random.Generator | None = None
 ) -> Superquadric:
     """Fit a superquadric to an object point cloud (N, 3), world frame, metres.
 
     Minimises (l1 l2 l3 / N) sum (F(p)^e1 - 1)^2 (SPEC section 4) by bounded least squares
     (scipy "trf", analytic Jacobian) on at most `max_points` randomly chosen points. It starts
-    from the barycentre, the principal axes and the half extents along them (of up to 5000
-    points), once with each principal axis as the local z axis (the e1 axis, e.g. a cylinder's
-    axis); after a few evaluations each, the two of lowest cost run to convergence, the better
-    wins.
+    from the barycentre and the half extents (of up to 5000 points) along four frames: each
+    principal axis as the local z axis (the e1 axis, e.g. a cylinder's axis), and world z; each
+    start runs for 12 evaluations on the first 100 of the chosen points, and the one of lowest
+    cost runs on all of them to convergence, its sizes bounded by the cloud's half extents along
+    the axes it found (a partial view's principal axes can be skewed).
+    Why 400 points, not the paper's ~100: on 100, another sample of the same head-camera cloud
+    moved the centre by up to 2 cm (a mustard bottle fitted 128 mm high, true 191); on 400, the
+    centres of the box and can proxies stay within 3 mm. Starting on 100 keeps the time that of
+    the former fit on 100 (about 40 ms).
     Bounds: half sizes in [0.5 cm, min(50 cm, the cloud's half extent along the start's axes
     + 2 mm)], e1 and e2 in [0.1, 2.0], centre within the cloud's bounding box grown by its largest
-    extent; when a size ends above the cloud's half extent along the fitted axes (+ 2 mm), it is
-    refined once more under that bound (a partial view's principal axes can be skewed).
+    extent.
     """
     points = np.asarray(points, dtype=float)
     if points.ndim != 2 or points.shape[1] != 3:
@@ -190,14 +200,12 @@ def fit_superquadric(
     points = points[order[:max_points]]  # enters the cost
     box = (cloud.min(axis=0), cloud.max(axis=0))
     extent = float(np.max(box[1] - box[0]))
-    problem, x = _best_start(points, cloud, box, extent)
+    problem, x = _best_start(points[:START_POINTS], cloud, box, extent)
+    # converge on all the points, the sizes bounded by the cloud's half extents along the
+    # fitted axes, which a partial view's principal axes can miss
     rot = problem.rotation(x)
-    # re-bound the sizes by the cloud's half extents along the fitted axes, which a partial
-    # view's principal axes can miss, and refine where a size is over its new bound
-    refined_bounds = _bounds(box, _half_extents(cloud, x[5:8], rot), extent)
-    if np.any(x[0:3] > refined_bounds[1][0:3]):
-        problem = SuperquadricResiduals(points, rot)
-        x0 = np.concatenate([x[0:8], np.zeros(3)])
-        x = _solve(problem, x0, refined_bounds, MAX_NFEV).x
-        rot = problem.rotation(x)
+    bounds = _bounds(box, _half_extents(cloud, x[5:8], rot), extent)
+    problem = SuperquadricResiduals(points, rot)
+    x = _solve(problem, np.concatenate([x[0:8], np.zeros(3)]), bounds, MAX_NFEV).x
+    rot = problem.rotation(x)
     return Superquadric(x[0:3].copy(), x[3], x[4], x[5:8].copy(), rot)
