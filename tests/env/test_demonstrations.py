@@ -56,7 +56,7 @@ def test_policy_phases_approach_close_lift():
     np.testing.assert_allclose(targets[:, 0], 0.01)  # abduction held
 
 
-EPISODES = 20
+EPISODES = 30
 RANDOM_EPISODES = 5  # random actions run the full 1000 steps: fewer episodes keep the test short
 
 

@@ -18,6 +18,15 @@ def env():
     env.close()
 
 
+@pytest.fixture(scope="module")
+def tall_env():
+    """The mustard bottle proxy: knocked over, its centre drops 6 cm (the topple rule of YCB
+    objects is the height drop; the tilt rule is for MSO objects)."""
+    env = ICubGraspEnv(obj="mustard_bottle")
+    yield env
+    env.close()
+
+
 def _object(env: ICubGraspEnv) -> tuple[np.ndarray, np.ndarray]:
     ids = env.scene.ids
     return env.data.qpos[ids.object_qpos], env.data.qvel[ids.object_qvel]
@@ -36,6 +45,7 @@ def test_lifted_object_is_a_success(env):
     env.reset(seed=1)
     qpos, qvel = _object(env)
     qpos[2] += 0.12  # 12 cm up, at rest: still >= 10 cm after one 25 ms step of free fall
+    qpos[1] -= 0.3  # and clear of the hand and arm, which it would push as it falls
     qvel[:] = 0.0
     _, reward, terminated, truncated, info = env.step(ZERO)
     assert terminated and not truncated
@@ -43,22 +53,27 @@ def test_lifted_object_is_a_success(env):
     assert reward == pytest.approx(1.0, abs=0.05)  # +1 on top of tiny shaping terms (no contact)
 
 
-def test_toppled_object_is_moved(env):
+def test_toppled_object_is_moved(tall_env):
+    env = tall_env
     env.reset(seed=2)
     qpos, qvel = _object(env)
     tipped = np.empty(4)
     mujoco.mju_mulQuat(tipped, [np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0], qpos[3:].copy())
     qpos[3:] = tipped  # knocked over onto its side, 90 degrees from upright
     qvel[:] = 0.0
-    _, reward, terminated, _, info = env.step(ZERO)
+    for _ in range(80):  # it falls onto its side: the centre drops
+        _, reward, terminated, _, info = env.step(ZERO)
+        if terminated:
+            break
     assert terminated and info["termination"] == "object_moved"
     assert reward == -1.0 and info["is_success"] is False
 
 
-def test_shoved_object_is_moved(env):
+def test_shoved_object_is_moved(tall_env):
+    env = tall_env
     env.reset(seed=2)
     _, qvel = _object(env)
-    qvel[:] = (0.0, -1.0, 0.0, 25.0, 0.0, 0.0)  # a hard shove with spin: the can tips over
+    qvel[:] = (0.0, -1.0, 0.0, 25.0, 0.0, 0.0)  # a hard shove with spin: the bottle tips over
     for _ in range(200):
         _, reward, terminated, _, info = env.step(ZERO)
         if terminated:

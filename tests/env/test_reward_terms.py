@@ -12,7 +12,7 @@ from icub_grasp_env.envs.reward import (
     height_reward,
     step_reward,
 )
-from icub_grasp_env.envs.termination import TerminationRule, tilt_angle, up_in_body
+from icub_grasp_env.envs.termination import TerminationRule, rule_for, tilt_angle, up_in_body
 
 
 def test_contact_reward_is_the_change_in_touching_fingertips():
@@ -40,6 +40,16 @@ def test_approach_axis_distance_is_the_xy_norm_in_the_hand_frame():
     local = np.array([0.03, -0.04, 0.25])  # 5 cm from the axis, 25 cm along it
     point = pos + rot @ local
     assert approach_axis_distance(point, pos, rot.reshape(9)) == pytest.approx(0.05)
+
+
+def test_approach_axis_distance_runs_through_the_axis_point():
+    rot = ypr_to_matrix(np.array([0.3, -0.2, 1.1]))
+    pos = np.array([0.1, -0.2, 1.0])
+    axis_point = np.array([0.03, -0.03, 0.0])
+    on_line = pos + rot @ np.array([0.03, -0.03, 0.2])
+    assert approach_axis_distance(on_line, pos, rot.reshape(9), axis_point) == pytest.approx(0.0)
+    off_line = pos + rot @ np.array([0.06, 0.01, 0.2])  # 3 cm, 4 cm off the line
+    assert approach_axis_distance(off_line, pos, rot.reshape(9), axis_point) == pytest.approx(0.05)
 
 
 def test_alignment_reward_until_two_fingers_touched():
@@ -77,7 +87,7 @@ def test_step_reward_outcomes():
     assert _reward(termination="ik_failure") == pytest.approx(_reward())
 
 
-RULE = TerminationRule(table_height=0.95)
+RULE = rule_for("mso", table_height=0.95)
 
 
 @pytest.mark.parametrize(
@@ -95,6 +105,14 @@ RULE = TerminationRule(table_height=0.95)
 )
 def test_termination_reason(height, tilt_deg, ik_error, expected):
     assert RULE.reason(height, 1.05, np.deg2rad(tilt_deg), ik_error) == expected
+
+
+@pytest.mark.parametrize("source", ["scan", "proxy", "procedural", "mesh", "file"])
+def test_the_tilt_rule_is_for_mso_objects_only(source):
+    rule = rule_for(source, table_height=0.95)
+    assert rule.reason(1.05, 1.05, np.deg2rad(120.0), 0.0) is None
+    assert rule.reason(1.01, 1.05, 0.0, 0.0) == "object_moved"
+    assert isinstance(rule, TerminationRule)
 
 
 def test_tilt_angle_ignores_yaw_and_measures_tipping():

@@ -42,7 +42,7 @@ def test_motor_moves_its_joints_only_and_closes_towards_palm(model, motor):
     before_q, before_tips = _joints(model, data), _tip_distances(data)
     ctrl = low.copy()
     ctrl[model.actuator(motor.name).id] = motor.upper
-    _settle(model, data, ctrl, 1.0)
+    _settle(model, data, ctrl, 2.0)  # force-bounded: the pinky's six joints take ~1.5 s
     after_q, after_tips = _joints(model, data), _tip_distances(data)
     own = dict(motor.coupling)
     for name in after_q:

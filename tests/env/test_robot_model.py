@@ -13,6 +13,8 @@ import pytest
 import yourdfpy
 from icub_grasp_env.robot import robot_mjcf_path, scene_spec
 from icub_grasp_env.robot.hand import LOCKED_RANGE
+from icub_grasp_env.robot.icub import COLLISION_BODIES
+from icub_grasp_env.robot.physics import THUMB_BIT
 from icub_grasp_env.robot.spec_tables import (
     ARM_JOINTS,
     FINGERTIPS,
@@ -90,31 +92,43 @@ def test_fingertips_sensors_frame_and_camera(model):
 
 def test_physics_options(model):
     assert model.opt.timestep == 0.005
-    assert model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+    assert model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and model.opt.impratio > 1
     assert model.opt.iterations == 20 and model.opt.noslip_iterations > 0
     assert model.vis.quality.shadowsize == 0
 
 
-def test_only_hand_table_and_floor_collide(model):
+def test_hand_arm_table_and_floor_collide_with_the_right_partners(model):
     hand_bodies = {model.body(j.name).id for j in HAND_JOINTS} | {model.body("r_hand").id}
+    arm_bodies = {model.body(name).id for name in COLLISION_BODIES}
+    thumb_bodies = {model.body(j.name).id for j in HAND_JOINTS if j.finger == "thumb"}
     for i in range(model.ngeom):
         geom = model.geom(i)
         colliding = geom.contype[0] or geom.conaffinity[0]
-        if geom.bodyid[0] in hand_bodies and colliding:
-            assert (geom.contype[0], geom.conaffinity[0]) == (1, 0), geom.name
+        bits = (int(geom.contype[0]), int(geom.conaffinity[0]))
+        if geom.bodyid[0] in thumb_bodies and colliding:
+            assert bits == (1 | THUMB_BIT, 0), geom.name  # touches the fingers' phalanges
+        elif geom.bodyid[0] == model.body("r_hand").id and colliding:
+            assert bits == (1, 0), geom.name  # the palm: object and table only
+        elif geom.bodyid[0] in hand_bodies and colliding:
+            assert bits == (1, THUMB_BIT), geom.name
+        elif geom.bodyid[0] in arm_bodies and colliding:
+            assert bits == (1, 0), geom.name  # object and table, not the hand
         elif geom.bodyid[0] == 0:
-            assert geom.name in {"table", "floor"} and (geom.contype[0], geom.conaffinity[0]) == (
-                2,
-                1,
-            )
+            assert geom.name in {"table", "floor"} and bits == (2, 1)
         else:
-            assert not colliding, f"{geom.name} of the arm/torso/head collides"
+            assert not colliding, f"{geom.name} of the head or legs collides"
     hand_collision = [
         i
         for i in range(model.ngeom)
         if model.geom_bodyid[i] in hand_bodies and model.geom_contype[i]
     ]
     assert len(hand_collision) == 1 + 5 * 3  # palm box + 3 phalanges per finger
+    arm_collision = [
+        i
+        for i in range(model.ngeom)
+        if model.geom_bodyid[i] in arm_bodies and model.geom_contype[i]
+    ]
+    assert len(arm_collision) == len(COLLISION_BODIES)  # one fitted capsule each
 
 
 def test_visual_meshes_within_face_budget(model):

@@ -1,20 +1,89 @@
-"""Gaze control: neck pitch and yaw putting a world point at the head camera's image centre."""
+"""Gaze control: neck pitch and yaw putting a world point at the head camera's image centre.
+
+Camera poses: MuJoCo computes `cam_xpos` and `cam_xmat` in `mj_camlight` (which `mj_forward` and
+`mj_step` call), not in `mj_kinematics`; after moving the neck, `look_at` calls both.
+
+The image Jacobian is analytic. A hinge joint with world axis a and anchor p turning by dq moves
+the camera frame (rotation R, position c) rigidly, so a world target t, at l = R^T (t - c) in the
+camera frame, moves there by dl = -R^T (a x (t - p)) dq. The gaze error is the pair of angles
+u = atan2(l_x, d), v = atan2(l_y, d) (depth d = -l_z: MuJoCo cameras look along -z), zero at the
+image centre and defined for a target behind the camera too; they change by
+du = (d dl_x + l_x dl_z) / (l_x^2 + d^2) and dv = (d dl_y + l_y dl_z) / (l_y^2 + d^2). The
+arithmetic is on Python floats: for 2 joints that is cheaper than numpy's per-call overhead, and
+`GazeTracker.track` runs every step.
+"""
 
 from __future__ import annotations
+
+import math
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 
 GAZE_ITERS = 8
-FD_STEP = 1e-4  # rad, finite-difference step of the gaze Jacobian
-GAZE_TOL = 1e-4  # normalised image coordinates
+GAZE_TOL = 1e-4  # rad of neck motion below which the gaze has converged
+MIN_DET = 1e-9  # below this |det| of the 2x2 image Jacobian, no gaze step (target along an axis)
+
+Vector = Sequence[float]
 
 
-def _image_offset(data: mujoco.MjData, camera_id: int, target: np.ndarray) -> np.ndarray:
-    """Normalised image coordinates (x/depth, y/depth) of the target; zero at the image centre."""
-    local = data.cam_xmat[camera_id].reshape(3, 3).T @ (target - data.cam_xpos[camera_id])
-    depth = max(-local[2], 1e-6)  # MuJoCo cameras look along -z
-    return local[:2] / depth
+def gaze_step(
+    cam_pos: Vector,
+    cam_mat: Vector,
+    axes: Sequence[Vector],
+    anchors: Sequence[Vector],
+    target: Vector,
+    q: Vector,
+    ranges: Sequence[Vector],
+) -> tuple[float, float, float, float] | None:
+    """One Gauss-Newton step of two neck joints towards `target` at the image centre.
+
+    `cam_pos`, `cam_mat` (9, row-major) are the camera pose and `axes`, `anchors` the two joints'
+    world axes and anchors, all from the same kinematics, at the joint values `q`. Returns
+    (q0, q1, u, v): the joint values after the step, within `ranges` ((low, high) per joint),
+    and the target's angular offsets (u, v) from the optical axis before it; None where the
+    Jacobian is singular. A joint the step would take past a limit stays at the limit and the
+    other takes the least-squares step for what is left (the object kept as near the image
+    centre as the neck allows).
+    """
+    tx, ty, tz = target
+    dx, dy, dz = tx - cam_pos[0], ty - cam_pos[1], tz - cam_pos[2]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = cam_mat
+    lx = r00 * dx + r10 * dy + r20 * dz  # l = R^T (t - c): the columns of R are the camera axes
+    ly = r01 * dx + r11 * dy + r21 * dz
+    depth = -(r02 * dx + r12 * dy + r22 * dz)
+    u, v = math.atan2(lx, depth), math.atan2(ly, depth)
+    su, sv = 1.0 / (lx * lx + depth * depth), 1.0 / (ly * ly + depth * depth)
+    jac = []  # (du/dq, dv/dq) per joint
+    for (ax, ay, az), (px, py, pz) in zip(axes, anchors, strict=True):
+        wx, wy, wz = tx - px, ty - py, tz - pz
+        mx, my, mz = az * wy - ay * wz, ax * wz - az * wx, ay * wx - ax * wy  # -(a x w)
+        dlx = r00 * mx + r10 * my + r20 * mz
+        dly = r01 * mx + r11 * my + r21 * mz
+        dlz = r02 * mx + r12 * my + r22 * mz
+        jac.append(((depth * dlx + lx * dlz) * su, (depth * dly + ly * dlz) * sv))
+    (j00, j10), (j01, j11) = jac
+    det = j00 * j11 - j01 * j10
+    if abs(det) < MIN_DET:
+        return None
+    (lo0, hi0), (lo1, hi1) = ranges
+    q0 = q[0] + (j01 * v - j11 * u) / det  # q - J^-1 (u, v)
+    q1 = q[1] + (j10 * u - j00 * v) / det
+    if not lo0 <= q0 <= hi0:  # joint 0 at its limit; joint 1 least squares for the rest
+        q0 = min(max(q0, lo0), hi0)
+        ru, rv = u + j00 * (q0 - q[0]), v + j10 * (q0 - q[0])
+        q1 = q[1] - (j01 * ru + j11 * rv) / (j01 * j01 + j11 * j11)
+    elif not lo1 <= q1 <= hi1:
+        q1 = min(max(q1, lo1), hi1)
+        ru, rv = u + j01 * (q1 - q[1]), v + j11 * (q1 - q[1])
+        q0 = min(max(q[0] - (j00 * ru + j10 * rv) / (j00 * j00 + j10 * j10), lo0), hi0)
+    return q0, min(max(q1, lo1), hi1), u, v
+
+
+def _joints_at(model: mujoco.MjModel, qpos_adr: np.ndarray) -> list[int]:
+    """The joint ids of the (hinge) joints at these qpos addresses."""
+    return [int(np.flatnonzero(model.jnt_qposadr == adr)[0]) for adr in qpos_adr]
 
 
 def look_at(
@@ -27,25 +96,108 @@ def look_at(
 ) -> np.ndarray:
     """Set the neck joints (pitch, yaw addresses in `neck_qpos`) so the camera looks at `target`.
 
-    Gauss-Newton on a finite-difference Jacobian, clamped to the joint ranges; returns the joint
-    values (also left in `data.qpos`, with the kinematics updated).
+    Gauss-Newton on the analytic image Jacobian, clamped to the joint ranges; returns the joint
+    values (also left in `data.qpos`, with the kinematics and camera poses updated).
     """
-    q = data.qpos[neck_qpos].copy()
-    jac = np.empty((2, len(q)))
+    joints = _joints_at(model, neck_qpos)
+    target, ranges = [float(x) for x in target], neck_range.tolist()
+    q = data.qpos[neck_qpos].tolist()
     for _ in range(GAZE_ITERS):
         data.qpos[neck_qpos] = q
         mujoco.mj_kinematics(model, data)
-        error = _image_offset(data, camera_id, target)
-        if np.max(np.abs(error)) < GAZE_TOL:
-            break
-        for i in range(len(q)):
-            data.qpos[neck_qpos[i]] = q[i] + FD_STEP
-            mujoco.mj_kinematics(model, data)
-            jac[:, i] = (_image_offset(data, camera_id, target) - error) / FD_STEP
-            data.qpos[neck_qpos[i]] = q[i]
-        q = np.clip(
-            q - np.linalg.lstsq(jac, error, rcond=None)[0], neck_range[:, 0], neck_range[:, 1]
+        mujoco.mj_camlight(model, data)
+        step = gaze_step(
+            data.cam_xpos[camera_id].tolist(),
+            data.cam_xmat[camera_id].tolist(),
+            data.xaxis[joints].tolist(),
+            data.xanchor[joints].tolist(),
+            target,
+            q,
+            ranges,
         )
+        if step is None:
+            break
+        if max(abs(step[0] - q[0]), abs(step[1] - q[1])) < GAZE_TOL:
+            break  # converged, or held at a limit
+        q = list(step[:2])
     data.qpos[neck_qpos] = q
     mujoco.mj_kinematics(model, data)
-    return q
+    mujoco.mj_camlight(model, data)
+    return np.array(q)
+
+
+class GazeTracker:
+    """Keeps a target at the head camera's image centre during an episode: each call, one
+    linearised gaze step from the current kinematics gives the neck angles, and the servo targets
+    lead them by the servo's lag at their current rate.
+
+    The neck's position servos (u = kp (ctrl - q) - kv dq/dt, with joint damping b) trail a
+    ramp at rate r by (kv + b) r / kp; while the torso turns, the target angles ramp, so the
+    servo targets are the angles plus that lag at the rate of the last two calls.
+    Bound to one MjData, whose buffers never move: the rows it reads are views taken once.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        camera_id: int,
+        neck_qpos: np.ndarray,
+        neck_range: np.ndarray,
+        neck_actuators: np.ndarray,
+    ):
+        joints = _joints_at(model, neck_qpos)
+        self._model, self._data, self._camera_id = model, data, camera_id
+        self._neck_qpos, self._neck_range = neck_qpos, neck_range
+        self._cam_pos, self._cam_mat = data.cam_xpos[camera_id], data.cam_xmat[camera_id]
+        self._axes = [data.xaxis[j] for j in joints]
+        self._anchors = [data.xanchor[j] for j in joints]
+        self._qpos, self._ctrl = data.qpos, data.ctrl
+        self._adr = [int(adr) for adr in neck_qpos]
+        self._act = [int(act) for act in neck_actuators]
+        self._ranges = neck_range.tolist()
+        damping = -model.actuator_biasprm[neck_actuators, 2]  # kv (the bias is -kp q - kv dq/dt)
+        damping += model.dof_damping[model.jnt_dofadr[joints]]
+        self._lag = (damping / model.actuator_gainprm[neck_actuators, 0]).tolist()  # s
+        self._target: Vector = (0.0, 0.0, 0.0)
+        self._last: tuple[float, float, float] | None = None  # time and angles of the last call
+
+    def fixate(self, target: np.ndarray) -> None:
+        """Look at `target` (world, 3) now and track it from now on: an episode's start.
+
+        The neck is set (`look_at`, joint values and servo targets) from the current posture,
+        whatever moved the torso since the reset last aimed the head.
+        """
+        self._target = tuple(float(x) for x in target)
+        self._last = None
+        model, data = self._model, self._data
+        q = look_at(model, data, self._camera_id, self._neck_qpos, self._neck_range, target)
+        self._ctrl[self._act] = q
+
+    def track(self) -> None:
+        """Set the neck servo targets one gaze step from the current joint values towards the
+        target, from the kinematics in the data as `mj_step` leaves them (camera poses included:
+        those of its last substep's start, one substep behind the joint values, a lead of 5 ms
+        beside the servo lag's 50-60 ms)."""
+        qpos, (a0, a1) = self._qpos, self._adr
+        step = gaze_step(
+            self._cam_pos.tolist(),
+            self._cam_mat.tolist(),
+            [axis.tolist() for axis in self._axes],
+            [anchor.tolist() for anchor in self._anchors],
+            self._target,
+            (qpos[a0], qpos[a1]),
+            self._ranges,
+        )
+        if step is None:
+            return
+        q0, q1, now, last = step[0], step[1], self._data.time, self._last
+        self._last = (now, q0, q1)
+        ctrl, (c0, c1) = self._ctrl, self._act
+        if last is None or now <= last[0]:
+            ctrl[c0], ctrl[c1] = q0, q1
+            return
+        (lo0, hi0), (lo1, hi1) = self._ranges
+        lag0, lag1 = self._lag[0] / (now - last[0]), self._lag[1] / (now - last[0])
+        ctrl[c0] = min(max(q0 + lag0 * (q0 - last[1]), lo0), hi0)
+        ctrl[c1] = min(max(q1 + lag1 * (q1 - last[2]), lo1), hi1)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -14,6 +15,7 @@ from icub_grasp_env.envs import arguments
 from icub_grasp_env.envs.action import ActionMapping
 from icub_grasp_env.envs.camera import HeadCamera
 from icub_grasp_env.envs.contacts import FingertipTouch
+from icub_grasp_env.envs.gaze import GazeTracker
 from icub_grasp_env.envs.grasp_planners import GraspPlanner
 from icub_grasp_env.envs.observation import OBS_MODES, FrameHistory, observation_space
 from icub_grasp_env.envs.placement import RESTING_POSE_MODES, Placement
@@ -21,7 +23,7 @@ from icub_grasp_env.envs.pose import cartesian_pose, matrix_to_ypr, ypr_to_quat
 from icub_grasp_env.envs.reset import EpisodeStart, EpisodeStarter
 from icub_grasp_env.envs.reward import approach_axis_distance, step_reward
 from icub_grasp_env.envs.scene import Scene, compose_scene
-from icub_grasp_env.envs.termination import TerminationRule, tilt_angle, up_in_body
+from icub_grasp_env.envs.termination import rule_for, tilt_angle, up_in_body
 from icub_grasp_env.envs.viewer import RENDER_SIZE, SceneViewer
 from icub_grasp_env.errors import PlanningError
 from icub_grasp_env.objects import ObjectAsset, resolve
@@ -90,7 +92,9 @@ class ICubGraspEnv(gym.Env):
     the step limit. Otherwise the sum of: the change in the number of fingertips touching the
     object; 1000 x the object's height change this step (gains only with >= 2 fingertips touching,
     scaled by n/5; losses once 2 fingertips have touched); until 2 fingertips have touched, 100 x
-    the decrease of the distance from the superquadric centre to the hand's approach axis.
+    the decrease of the distance from the superquadric centre to the hand's approach line (the
+    hand z line through the planned grasp's `axis_point`, so the distance is 0 at the planned
+    grasp: `GraspPose`).
 
     ## Starting State
 
@@ -103,10 +107,11 @@ class ICubGraspEnv(gym.Env):
     ## Episode End
 
     Terminated with `info["termination"]`: `"success"` (object 10 cm above its start height),
-    `"object_fell"` (below the table top), `"object_moved"` (3 cm below its start height or tilted
-    >= 85 degrees), `"ik_failure"` (the IK solution is more than 3 cm from the target); it is None
-    while the episode runs. Truncated after `max_episode_steps` steps. `info["is_success"]` is given
-    on every step, `info["object"]` names the episode's object.
+    `"object_fell"` (below the table top), `"object_moved"` (3 cm below its start height; MSO
+    objects also when tilted >= 85 degrees), `"ik_failure"` (the IK solution is more than 3 cm
+    from the target); it is None while the episode runs. Truncated after `max_episode_steps`
+    steps. `info["is_success"]` is given on every step, `info["object"]` names the episode's
+    object.
 
     ## Arguments
 
@@ -118,6 +123,19 @@ class ICubGraspEnv(gym.Env):
     `OBJECT_AREA`), `max_reset_attempts` (10), `resting_pose` (`"first"`, `"any"`). Through
     `gym.make`, `max_episode_steps` is the TimeLimit wrapper's (truncation without the -1); pass it
     to the class for the env's own limit.
+
+    ## Physics
+
+    Contacts, forces and gaze are set for physical outcomes, not copied from the authors' values
+    (the robot model's README has the figures; `python benchmarks/grasp_physics.py` measures
+    them): the elliptic friction cone with stiff contact parameters keeps fingertips within 1 mm
+    of the surface (the authors' pyramidal cone let them sink 9-11 mm); each hand motor's force is
+    bounded (0.05 N m, about 0.8 N at a fingertip) and the arm servos' too, so a full-close
+    squeeze stays under 50 N (before: 150-500 N) while a good grasp still lifts the 1.13 kg
+    bleach bottle; the torso, upper arm, forearm and wrist collide with the table and the object,
+    and the thumb with the fingers. The head keeps the object's estimated centre at the image
+    centre: aimed at reset and re-aimed every step, so the torso's motion does not carry the
+    object out of the head camera's view.
 
     ## Vectorised use
 
@@ -168,7 +186,6 @@ class ICubGraspEnv(gym.Env):
             for name in self.object_names:
                 self._asset(name)
         self.frame_skip = FRAME_SKIP
-        self.rule = TerminationRule(table_height=TABLE_TOP_Z)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(15,), dtype=np.float32)
         self.observation_space = observation_space(obs_mode, self.privileged, self.image_size)
         self._scenes: dict[str, tuple[Scene, mujoco.MjData]] = {}
@@ -193,6 +210,8 @@ class ICubGraspEnv(gym.Env):
         if getattr(self, "object_name", None) == name:
             return
         self.object_name = name
+        self.rule = rule_for(self._asset(name).source, TABLE_TOP_Z)
+        self._checks_tilt = math.isfinite(self.rule.tilt_limit)
         scene, self.data = self._scenes[name]
         self.scene, self.model = scene, scene.model
         self._ik_data = mujoco.MjData(scene.model)
@@ -215,6 +234,8 @@ class ICubGraspEnv(gym.Env):
             self.data.site_xmat[ids.hand_site],
         )
         self._object_mat = self.data.xmat[ids.object_body]
+        gaze = (ids.head_camera, ids.gaze_qpos, ids.gaze_range, ids.gaze_actuators)
+        self._gaze = GazeTracker(scene.model, self.data, *gaze)  # re-aims the head each step
 
     # -- gymnasium API ------------------------------------------------------------------------
 
@@ -249,6 +270,7 @@ class ICubGraspEnv(gym.Env):
         """Record the episode's start: targets, the object's initial pose, reward memories."""
         data = self.data
         self.episode_start = start
+        self._gaze.fixate(start.center)  # the head camera keeps it at the image centre
         self._target = np.concatenate([start.start.position, matrix_to_ypr(start.start.rotation)])
         self._target_pos, self._target_ypr = self._target[:3], self._target[3:]
         self._arm_q, self._ik_q = start.arm_q.copy(), np.empty_like(start.arm_q)
@@ -275,16 +297,17 @@ class ICubGraspEnv(gym.Env):
         self._ctrl[self._hand] = self._mapping.finger_targets(scaled, self._lengths[self._hand])
         prev_height = self._qpos[self._obj_z]
         mujoco.mj_step(self.model, data, nstep=self.frame_skip)
+        self._gaze.track()  # neck servo targets only
         self._steps += 1
 
         touch = self._touch.flags(data)
         n_contacts = touch.count(1.0)
         self._touched_two = self._touched_two or n_contacts >= 2
         height = float(self._qpos[self._obj_z])
-        tilt = tilt_angle(self._up_body, self._object_mat)
+        tilt = tilt_angle(self._up_body, self._object_mat) if self._checks_tilt else 0.0
         termination = self.rule.reason(height, self._initial_height, tilt, self._ik_error)
         truncated = termination is None and self._steps >= self.max_episode_steps
-        axis = self._axis_distance()
+        axis = self._prev_axis if self._touched_two else self._axis_distance()  # then unused
         reward = step_reward(
             n_contacts=n_contacts,
             prev_n_contacts=self._prev_contacts,
@@ -323,8 +346,11 @@ class ICubGraspEnv(gym.Env):
     # -- observation helpers ------------------------------------------------------------------
 
     def _axis_distance(self) -> float:
-        """Distance of the superquadric centre from the hand's approach axis."""
-        return approach_axis_distance(self.episode_start.center, self._hand_pos, self._hand_mat)
+        """Distance of the superquadric centre from the planned grasp's approach line."""
+        start = self.episode_start
+        return approach_axis_distance(
+            start.center, self._hand_pos, self._hand_mat, start.grasp.axis_point
+        )
 
     def _observation(self, touch: np.ndarray) -> dict[str, np.ndarray]:
         data = self.data

@@ -25,13 +25,15 @@ RIGHT_HAND_POINTS = np.array(
 """Points of the open right hand in its r_hand_dh_frame (m): none may enter the object."""
 
 GRASP_OFFSET = (0.03, -0.03, 0.0)
-"""Where the object centre sits in the hand frame at the grasp, off the approach axis: 4.5 cm along
+"""Where the object centre sits in the hand frame at the grasp, off the palm centre: 4.5 cm along
 the fingers from the opposed thumb (hand x = -0.015, y = -0.03 m), so the thumb passes beside the
 object, not into it, and the curling fingers press it against the thumb. Chosen by the scripted
 demonstrations (demonstrations.py defaults) on seeds 0-19, lifts of 20 for the built-in sugar box
 / tomato soup can / mustard bottle: x = 0.025 gave 10 / 17 / 13 (the thumb knocks the box over
 on the approach), 0.03 gave 12 / 19 / 12, 0.035 gave 14 / 20 / 10 but leaves the arm no reachable
-grasp of the power drill in 2 of 20 single-placement resets (test_env_reset allows 1)."""
+grasp of the power drill in 2 of 20 single-placement resets (test_env_reset allows 1). With the
+grasp-physics changes (bounded motors, stiff contacts), seeds 100-109 lifted 7 / 10 / 9 of 10
+at this offset and 1 / 1 / 4 at (0, 0, 0). The pose carries it as `GraspPose.axis_point`."""
 
 ICUB_RIGHT_HAND: dict[str, Any] = {
     "cones": DEFAULT_CONES,  # right hand (robot right = +y) moving along -y, or front-top
@@ -75,8 +77,10 @@ class SuperquadricPlanner:
 
     `plan_grasps` puts the approach axis through the superquadric centre; the returned pose is
     then moved in the hand frame so that the centre sits at `grasp_offset` (the hand points are
-    checked for collision at the moved pose). `plan_candidates` gives up to `max_candidates` poses
-    of distinct orientations, best first; `plan` the best. Other keywords override ICUB_RIGHT_HAND.
+    checked for collision at the moved pose), and carries that offset as its `axis_point`: its
+    approach line runs through the centre, so the alignment reward is 0 at the planned grasp.
+    `plan_candidates` gives up to `max_candidates` poses of distinct orientations, best first;
+    `plan` the best. Other keywords override ICUB_RIGHT_HAND.
     """
 
     def __init__(
@@ -93,13 +97,19 @@ class SuperquadricPlanner:
     def plan_candidates(
         self, points: np.ndarray, table_height: float, rng: np.random.Generator
     ) -> tuple[list[GraspPose], np.ndarray] | None:
-        """Fit on ~100 points drawn with `rng`; the superquadric's centre is the object estimate."""
+        """Fit on 400 points drawn with `rng`; the superquadric's centre is the object estimate."""
         superquadric = fit_superquadric(points, rng=rng)
         grasps = plan_grasps(superquadric, table_height=table_height, rng=rng, **self.plan_options)
         if not grasps:
             return None
         shifted = [
-            GraspPose(g.position - g.rotation @ self.offset, g.rotation, g.score, g.approach_axis)
+            GraspPose(
+                g.position - g.rotation @ self.offset,
+                g.rotation,
+                g.score,
+                g.approach_axis,
+                self.offset.copy(),
+            )
             for g in grasps
         ]
         return shifted, superquadric.center

@@ -31,13 +31,19 @@ def height_reward(height_change: float, n_contacts: int, touched_two: bool) -> f
 
 
 def approach_axis_distance(
-    point: np.ndarray, frame_pos: np.ndarray, frame_xmat: np.ndarray
+    point: np.ndarray,
+    frame_pos: np.ndarray,
+    frame_xmat: np.ndarray,
+    axis_point: np.ndarray | None = None,
 ) -> float:
-    """Distance of a world point from the hand's approach (z) axis: norm of its hand-frame x, y."""
+    """Distance of a world point from the hand's approach line: the hand-frame z line through
+    `axis_point` (the grasp's `GraspPose.axis_point`; the frame origin when None)."""
     offset, local = np.empty(3), np.empty(3)
     mujoco.mju_sub3(offset, point, frame_pos)
     mujoco.mju_mulMatTVec3(local, frame_xmat.reshape(9), offset)
-    return math.hypot(local[0], local[1])
+    if axis_point is None:
+        return math.hypot(local[0], local[1])
+    return math.hypot(local[0] - axis_point[0], local[1] - axis_point[1])
 
 
 def alignment_reward(prev_distance: float, distance: float, touched_two: bool) -> float:

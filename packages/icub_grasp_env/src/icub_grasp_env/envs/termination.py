@@ -1,4 +1,8 @@
-"""When an ICubGrasp-v0 episode ends (SPEC 6): success, a moved or fallen object, IK failure."""
+"""When an ICubGrasp-v0 episode ends: success, a moved or fallen object, IK failure.
+
+A moved object is one 3 cm below its start height; for MSO objects (the authors' rule for the
+scanned set, whose heights say little of a topple) also one tilted 85 degrees or more.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 TERMINATIONS = ("success", "object_fell", "object_moved", "ik_failure")
-IK_TOLERANCE = 0.03  # m: an IK solution farther than this from its target is a failure (SPEC 5)
+IK_TOLERANCE = 0.03  # m: an IK solution farther than this from its target is a failure
+MSO_TILT_LIMIT = float(np.deg2rad(85.0))  # rad: the topple rule of MSO objects
 
 
 @dataclass(frozen=True)
@@ -18,7 +23,9 @@ class TerminationRule:
     table_height: float
     lift_height: float = 0.10  # success: this far above the initial height
     drop_height: float = 0.03  # moved (toppled): this far below the initial height
-    tilt_limit: float = float(np.deg2rad(85.0))  # moved (toppled): tilted this much from its start
+    tilt_limit: float = (
+        math.inf
+    )  # moved (toppled): tilted this much from its start (MSO_TILT_LIMIT)
     ik_tolerance: float = IK_TOLERANCE
 
     def reason(
@@ -34,6 +41,12 @@ class TerminationRule:
         if ik_error > self.ik_tolerance:
             return "ik_failure"
         return None
+
+
+def rule_for(source: str, table_height: float) -> TerminationRule:
+    """The rule of an object of this library source: the tilt limit applies to MSO objects only."""
+    tilt_limit = MSO_TILT_LIMIT if source == "mso" else math.inf
+    return TerminationRule(table_height=table_height, tilt_limit=tilt_limit)
 
 
 def up_in_body(initial_xmat: np.ndarray) -> np.ndarray:

@@ -6,7 +6,7 @@ right side is towards +y; objects lie on a table in front of it (x < 0).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -60,12 +60,19 @@ class GraspScoreWeights:
 
 @dataclass(frozen=True)
 class GraspPose:
-    """A pose of the hand frame (r_hand_dh_frame): position (3,), rotation 3x3 (world from hand)."""
+    """A pose of the hand frame (r_hand_dh_frame): position (3,), rotation 3x3 (world from hand).
+
+    `axis_point` is the hand-frame point that the approach line runs through (along
+    `approach_axis`): the object centre lies on that line at the grasp. It is the origin unless
+    the planner puts the object off the palm centre (between thumb and fingers); the env's
+    alignment reward measures the centre's distance from this same line.
+    """
 
     position: np.ndarray
     rotation: np.ndarray
     score: float
     approach_axis: str = "+z"  # the hand-frame axis that points from the palm to the object
+    axis_point: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @property
     def approach(self) -> np.ndarray:
@@ -76,7 +83,11 @@ class GraspPose:
 def pregrasp_pose(grasp: GraspPose, distance: float) -> GraspPose:
     """The grasp pose moved `distance` metres back along its approach axis, same orientation."""
     return GraspPose(
-        grasp.position - distance * grasp.approach, grasp.rotation, grasp.score, grasp.approach_axis
+        grasp.position - distance * grasp.approach,
+        grasp.rotation,
+        grasp.score,
+        grasp.approach_axis,
+        grasp.axis_point,
     )
 
 

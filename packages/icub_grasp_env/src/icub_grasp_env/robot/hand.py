@@ -12,6 +12,11 @@ coefficients. Joints of a multi-joint tendon carry a passive stiffness that spli
 motion equally among them while they move freely; when a proximal phalanx is blocked by an object
 the distal ones keep closing, so the fingers wrap around it. The actuator gain is raised by the
 tendon's stiffness so that an unloaded finger reaches its target exactly (see `_gain`).
+
+Forces. Each motor's tendon force is bounded by MOTOR_TORQUE (model README, "Hand forces"), so
+a closed hand squeezes with a few newtons per finger, as the iCub's, not with the hundreds of
+newtons an unbounded position servo would push. The thumb's geoms collide with the other fingers
+(THUMB_BIT), so it cannot pass through them.
 """
 
 from __future__ import annotations
@@ -19,7 +24,13 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from icub_grasp_env.robot.physics import HAND_CONAFFINITY, HAND_CONTYPE, apply_physics_options
+from icub_grasp_env.robot.physics import (
+    HAND_CONAFFINITY,
+    HAND_CONTYPE,
+    THUMB_BIT,
+    apply_physics_options,
+    set_contact_params,
+)
 from icub_grasp_env.robot.spec_tables import (
     FINGERTIP_CONDIM,
     FINGERTIP_FRICTION,
@@ -40,11 +51,24 @@ TIP_RGBA = (0.35, 0.35, 0.4, 1.0)
 TOUCH_MARGIN = 0.002
 """The touch site is the tip capsule grown by this much, so it encloses all the tip's contacts."""
 
-COUPLED_STIFFNESS = 2.0
-"""Passive stiffness (N m / rad) of joints that share a tendon (SPEC: 2 to 3)."""
+COUPLED_STIFFNESS = 0.01
+"""Passive stiffness (N m / rad) of joints that share a tendon: it splits the tendon's motion
+equally; small beside MOTOR_TORQUE (the authors' 2 to 3 would take all of a bounded motor's torque
+at 0.05 rad, the hand being gravity-compensated nothing else needs it)."""
 
-JOINT_DAMPING = 0.1
-JOINT_ARMATURE = 0.002
+MOTOR_TORQUE = 0.05
+"""Bound (N m per unit of tendon length) of each hand motor's force: about 0.8 N at a fingertip
+6.5 cm from the proximal joint. Derived, not from a datasheet: the largest of the values tried
+(0.3, 0.15, 0.1, 0.07, 0.05) at which a full-close squeeze stays under 50 N on the seven paper
+objects (0.07 gave 62 N on the pudding box, 56 N on the bleach bottle), while the scripted grasp
+still lifts the 1.13 kg bleach bottle (figures in the model README)."""
+
+PALM_MASS = 0.248
+"""Mass (kg) of the r_hand body (the URDF's), given the palm box's inertia (the URDF's is a
+0.01 kg m^2 placeholder per axis)."""
+
+JOINT_DAMPING = 0.02
+JOINT_ARMATURE = 0.0005
 LOCKED_RANGE = 1e-6
 """MuJoCo needs lower < upper: a locked joint (middle_0) gets the range [0, LOCKED_RANGE]."""
 
@@ -90,22 +114,33 @@ def _gain(motor: HandMotor) -> float:
     return motor.kp + COUPLED_STIFFNESS / sum(c * c for _, c in motor.coupling)
 
 
-def _add_phalanx_geom(body: mujoco.MjsBody, name: str, length: float, tip: bool) -> None:
+def _contact_bits(finger: str) -> tuple[int, int]:
+    """contype, conaffinity of a phalanx: the thumb's touch the fingers', no finger the others'."""
+    if finger == "thumb":
+        return HAND_CONTYPE | THUMB_BIT, HAND_CONAFFINITY
+    return HAND_CONTYPE, HAND_CONAFFINITY | THUMB_BIT
+
+
+def _add_phalanx_geom(
+    body: mujoco.MjsBody, finger: str, name: str, length: float, tip: bool
+) -> None:
     """Capsule along local x from the joint to the next joint (or the fingertip)."""
     end = length - PHALANX_RADIUS if tip else length
-    body.add_geom(
+    contype, conaffinity = _contact_bits(finger)
+    geom = body.add_geom(
         name=name,
         type=mujoco.mjtGeom.mjGEOM_CAPSULE,
         fromto=[0, 0, 0, max(end, 1e-4), 0, 0],
         size=[PHALANX_RADIUS, 0, 0],
         friction=[FINGERTIP_FRICTION if tip else PHALANX_FRICTION, 0.005, 0.0001],
         condim=FINGERTIP_CONDIM if tip else 3,
-        contype=HAND_CONTYPE,
-        conaffinity=HAND_CONAFFINITY,
+        contype=contype,
+        conaffinity=conaffinity,
         rgba=TIP_RGBA if tip else FINGER_RGBA,
         density=1000.0,
         group=2,
     )
+    set_contact_params(geom)
 
 
 def _add_finger(
@@ -134,7 +169,7 @@ def _add_finger(
         tip = k == len(joints) - 1
         if k > 0:  # joint 0 sits inside the palm (abduction / opposition axis)
             geom_name = f"{finger}_tip_collision" if tip else f"{joint.name}_collision"
-            _add_phalanx_geom(body, geom_name, joint.offset, tip)
+            _add_phalanx_geom(body, finger, geom_name, joint.offset, tip)
         else:
             body.add_geom(
                 type=mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -157,13 +192,25 @@ def _add_finger(
     )
 
 
+def _set_palm_inertia(palm: mujoco.MjsBody, box_pos: np.ndarray, box_quat: np.ndarray) -> None:
+    """PALM_MASS as a solid palm box at its centre and axes: inertia m (b^2 + c^2) / 3 and so on."""
+    a, b, c = PALM_BOX_HALF
+    palm.explicitinertial = True
+    palm.mass = PALM_MASS
+    palm.ipos = list(box_pos)
+    palm.iquat = list(box_quat)
+    palm.fullinertia = [float("nan")] * 6  # unset: the diagonal below is the inertia
+    palm.inertia = [PALM_MASS * (y * y + z * z) / 3.0 for y, z in ((b, c), (a, c), (a, b))]
+
+
 def add_hand(spec: mujoco.MjSpec, palm: mujoco.MjsBody, dh_pos, dh_quat) -> None:
     """Add palm geometry, 5 fingers, 9 coupled motors and 5 touch sensors to body `palm`.
 
     `dh_pos`, `dh_quat` give the pose of the `r_hand_dh_frame` in `palm`'s frame.
     """
     pos, quat = _compose(dh_pos, dh_quat, PALM_BOX_POS, (1, 0, 0, 0))
-    palm.add_geom(
+    _set_palm_inertia(palm, pos, quat)
+    geom = palm.add_geom(
         name=f"{palm.name}_collision_0",
         type=mujoco.mjtGeom.mjGEOM_BOX,
         pos=pos,
@@ -176,6 +223,7 @@ def add_hand(spec: mujoco.MjSpec, palm: mujoco.MjsBody, dh_pos, dh_quat) -> None
         group=2,
         mass=0.0,
     )
+    set_contact_params(geom)
     coupled = _coupled_joints()
     angle_unit = np.degrees(1.0) if spec.compiler.degree else 1.0
     for finger in FINGERTIPS:
@@ -195,6 +243,8 @@ def add_hand(spec: mujoco.MjSpec, palm: mujoco.MjsBody, dh_pos, dh_quat) -> None
         )
         act.set_to_position(kp=motor.kp)
         act.gainprm[0] = _gain(motor)
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-MOTOR_TORQUE, MOTOR_TORQUE]
     for finger in FINGERTIPS:
         spec.add_sensor(
             name=f"{finger}_touch",
@@ -211,15 +261,7 @@ def hand_spec() -> mujoco.MjSpec:
     spec.compiler.degree = False
     apply_physics_options(spec)
     palm = spec.worldbody.add_body(name="r_hand", pos=[0, 0, 0.2])
-    palm.add_site(name="r_hand_dh_frame")
-    palm.add_geom(
-        type=mujoco.mjtGeom.mjGEOM_SPHERE,
-        size=[0.01, 0, 0],
-        mass=0.25,
-        group=3,
-        contype=0,
-        conaffinity=0,
-    )
+    palm.add_site(name="r_hand_dh_frame")  # add_hand gives the palm its mass and inertia
     add_hand(spec, palm, (0, 0, 0), (1, 0, 0, 0))
     spec.worldbody.add_light(pos=[0, 0, 1.5], dir=[0, 0, -1])
     return spec

@@ -15,10 +15,20 @@ import mujoco
 import numpy as np
 from asset_convert.urdf import convert_urdf
 
-from icub_grasp_env.robot.hand import add_hand
-from icub_grasp_env.robot.physics import TIMESTEP, apply_physics_options
+from icub_grasp_env.robot.hand import MOTOR_TORQUE, PALM_MASS, add_hand
+from icub_grasp_env.robot.physics import (
+    CONTACT_SOLIMP,
+    CONTACT_SOLREF,
+    HAND_CONAFFINITY,
+    HAND_CONTYPE,
+    IMPRATIO,
+    TIMESTEP,
+    apply_physics_options,
+    set_contact_params,
+)
 from icub_grasp_env.robot.spec_tables import (
     ARM_JOINTS,
+    ARM_TORQUE_LIMITS,
     BODY_JOINT_KP,
     HEAD_CAMERA_FOVY,
     NECK_JOINTS,
@@ -38,11 +48,25 @@ END_EFFECTOR = "r_hand_dh_frame"
 HEAD_CAMERA_POS = (-0.10, 0.0, 0.335)
 """Head camera in the root frame at zero neck angles: between the eyes, in front of the face."""
 
+EYE_TILT_DEG = 30.0
+"""The head camera looks this far below the head's forward axis: the iCub's eyes tilt down, and
+its neck pitches down at most 40 degrees, too little to keep an object beside the grasping hand
+in view (of 140 seeded pregrasp postures, 87 needed more; with the tilt the neck reaches them).
+The icub-models URDF has no eye joints, so the eyes are held at this tilt."""
+
 ARMATURE_PER_KP = 3e-4
 """Joint armature = kp * this (s^2): keeps kp * dt^2 / armature small, so 5 ms steps stay stable."""
 
 DAMPRATIO = 1.0
 """Critical damping of the body's position servos."""
+
+COLLISION_BODIES: tuple[str, ...] = ("chest", "r_shoulder_3", "r_forearm", "r_wrist_1")
+"""Bodies given a capsule fitted to their visual mesh, so the torso, upper arm, forearm and wrist
+collide with the table and the object (the palm's box covers the back of the hand)."""
+
+CAPSULE_QUANTILE = 0.9
+"""Capsule radius: this quantile of the mesh vertices' distances from the fitted axis (the
+largest distance would let a few protruding vertices fatten the whole capsule)."""
 
 
 def model_options() -> dict[str, object]:
@@ -53,7 +77,10 @@ def model_options() -> dict[str, object]:
         "drop": list(DROPPED_JOINTS),
         "max_faces": FACE_BUDGET,
         "head_camera": list(HEAD_CAMERA_POS),
+        "eye_tilt_deg": EYE_TILT_DEG,
         "timestep": TIMESTEP,
+        "collision_bodies": list(COLLISION_BODIES),
+        "capsule_quantile": CAPSULE_QUANTILE,
     }
 
 
@@ -73,8 +100,55 @@ def _strip_body_geometry(spec: mujoco.MjSpec) -> None:
             spec.delete(mesh)
 
 
+def _body_points(model: mujoco.MjModel, body: str) -> np.ndarray:
+    """Vertices (N, 3) of a body's visual meshes in the body frame."""
+    body_id = model.body(body).id
+    points = []
+    for geom in np.flatnonzero(model.geom_bodyid == body_id):
+        if model.geom_type[geom] != mujoco.mjtGeom.mjGEOM_MESH:
+            continue
+        mesh = model.geom_dataid[geom]
+        start, count = model.mesh_vertadr[mesh], model.mesh_vertnum[mesh]
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, model.geom_quat[geom])
+        vertices = model.mesh_vert[start : start + count].astype(float)
+        points.append(vertices @ rot.reshape(3, 3).T + model.geom_pos[geom])
+    return np.concatenate(points)
+
+
+def fit_capsule(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """A capsule (segment ends, radius) along the points' principal axis, covering their extent."""
+    centre = points.mean(axis=0)
+    axis = np.linalg.eigh(np.cov((points - centre).T))[1][:, -1]
+    along = (points - centre) @ axis
+    radial = np.linalg.norm((points - centre) - np.outer(along, axis), axis=1)
+    radius = float(np.quantile(radial, CAPSULE_QUANTILE))
+    low, high = along.min() + radius, along.max() - radius
+    if low > high:  # shorter than its width: a sphere-like capsule at the middle
+        low = high = 0.5 * (along.min() + along.max())
+    return centre + low * axis, centre + high * axis, radius
+
+
+def _add_collision_capsules(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
+    """A capsule per COLLISION_BODIES body, fitted to its meshes, touching the table and object."""
+    for name in COLLISION_BODIES:
+        start, end, radius = fit_capsule(_body_points(model, name))
+        geom = spec.body(name).add_geom(
+            name=f"{name}_collision",
+            type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+            fromto=[*start, *end],
+            size=[radius, 0, 0],
+            contype=HAND_CONTYPE,
+            conaffinity=HAND_CONAFFINITY,
+            group=3,
+            mass=0.0,
+        )
+        set_contact_params(geom)
+
+
 def _add_body_actuators(spec: mujoco.MjSpec) -> None:
-    """Critically damped position servos on torso, right arm and neck, ctrlrange = joint range."""
+    """Critically damped position servos on torso, right arm and neck, ctrlrange = joint range,
+    the torso and arm ones bounded by ARM_TORQUE_LIMITS."""
     for name in ARM_JOINTS + NECK_JOINTS:
         joint = spec.joint(name)
         kp = BODY_JOINT_KP[name]
@@ -87,12 +161,20 @@ def _add_body_actuators(spec: mujoco.MjSpec) -> None:
             ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
         )
         act.set_to_position(kp=kp, dampratio=DAMPRATIO)
+        if name in ARM_TORQUE_LIMITS:
+            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.forcerange = [-ARM_TORQUE_LIMITS[name], ARM_TORQUE_LIMITS[name]]
 
 
 def _add_head_camera(spec: mujoco.MjSpec, head_pose_in_root: np.ndarray) -> None:
-    """Camera `head_camera` at the eyes, looking forward (-x of the root) at zero neck angles."""
+    """Camera `head_camera` at the eyes, looking forward (-x of the root) and EYE_TILT_DEG down
+    at zero neck angles."""
     rot_root = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])  # columns x, y, z
-    rot = head_pose_in_root[:3, :3].T @ rot_root
+    tilt = np.radians(EYE_TILT_DEG)
+    down = np.array(  # about the camera's x axis: its view (-z) turns below the forward axis
+        [[1.0, 0.0, 0.0], [0.0, np.cos(tilt), np.sin(tilt)], [0.0, -np.sin(tilt), np.cos(tilt)]]
+    )
+    rot = head_pose_in_root[:3, :3].T @ rot_root @ down
     pos = head_pose_in_root[:3, :3].T @ (np.asarray(HEAD_CAMERA_POS) - head_pose_in_root[:3, 3])
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, rot.ravel())
@@ -118,6 +200,7 @@ def finish_robot(spec: mujoco.MjSpec) -> mujoco.MjSpec:
     for body in spec.bodies:
         body.gravcomp = 1.0  # the real robot's controllers compensate gravity
     _strip_body_geometry(spec)
+    _add_collision_capsules(spec, spec.compile())
     site = spec.site(END_EFFECTOR)
     add_hand(spec, spec.body(HAND_LINK), np.array(site.pos), np.array(site.quat))
     _add_body_actuators(spec)
@@ -133,14 +216,31 @@ README_STEPS = """
 MjSpec by `icub_grasp_env.robot.icub.finish_robot`:
 
 1. Root body fixed at z = {root_z} m; gravity compensation on every body.
-2. All collision geoms of the body removed (arm, torso and head collide with nothing); the rigid
-   right-hand mesh removed.
-3. Articulated right hand (SPEC section 2) attached to `r_hand` at `r_hand_dh_frame`: palm box,
-   20 hinges, capsule phalanges, fingertip geoms (friction 3.5, condim 4), touch sensors, 9
-   tendon-coupled position motors.
+2. The body's collision meshes and the rigid right-hand mesh removed; one capsule fitted to the
+   visual mesh of each of {capsules} (principal axis, radius = the {quantile:g} quantile of
+   the vertices' distances from it) collides with the table and the object.
+3. Articulated right hand attached to `r_hand` at `r_hand_dh_frame`: palm box (the body's
+   inertia: {palm_mass} kg as that box), 20 hinges, capsule phalanges, fingertip geoms
+   (friction 3.5, condim 4), touch sensors, 9 tendon-coupled position motors with their force
+   bounded at {motor_torque:g} N m; the thumb collides with the other fingers.
 4. Position actuators on {n_act} torso/arm/neck joints (kp 100..990, critically damped,
-   ctrlrange = joint range, armature = kp x {armature:g}).
-5. Head camera `head_camera` (fovy {fovy} deg); solver options of SPEC section 2; no shadows.
+   ctrlrange = joint range, armature = kp x {armature:g}); torso and arm forces bounded
+   (2 to 10 N m, `ARM_TORQUE_LIMITS`).
+5. Head camera `head_camera` (fovy {fovy} deg), its view {eye_tilt:g} deg below the head's
+   forward axis (the eyes held tilted down: `EYE_TILT_DEG`); elliptic friction cone
+   (impratio {impratio:g}), contact solref {solref}, solimp {solimp}; no shadows.
+
+### Contacts and forces
+
+With the authors' settings (pyramidal cone, friction 3.5, MuJoCo's default solref/solimp,
+unbounded servos), fingertips sank 9-11 mm into the objects and a scripted grasp pressed the
+mustard bottle with 120-165 N (500 N in a full-close squeeze), since the closing position
+servos and the arm pushed without bound. The elliptic cone and the stiffer solref/solimp keep
+fingertip penetration under 1 mm; the motor bounds keep a full-close squeeze of a paper object
+under 50 N while the scripted grasp still lifts the 1.13 kg bleach bottle. The bounds are
+derived, not read from a datasheet (the URDF's efforts are 50000 placeholders): see
+`MOTOR_TORQUE` in `icub_grasp_env/robot/hand.py` and `ARM_TORQUE_LIMITS` in
+`icub_grasp_env/robot/spec_tables.py`. Measured figures: `python benchmarks/grasp_physics.py`.
 """
 
 
@@ -156,9 +256,17 @@ def build_robot(out_dir: Path) -> Path:
     readme = out_dir / "README.md"
     steps = README_STEPS.format(
         root_z=ROBOT_ROOT_Z,
+        capsules=", ".join(f"`{name}`" for name in COLLISION_BODIES),
+        quantile=CAPSULE_QUANTILE,
+        palm_mass=PALM_MASS,
+        motor_torque=MOTOR_TORQUE,
         n_act=len(ARM_JOINTS + NECK_JOINTS),
         armature=ARMATURE_PER_KP,
         fovy=HEAD_CAMERA_FOVY,
+        eye_tilt=EYE_TILT_DEG,
+        impratio=IMPRATIO,
+        solref=CONTACT_SOLREF,
+        solimp=CONTACT_SOLIMP,
     )
     readme.write_text(readme.read_text().replace("robot.xml", "body.xml") + steps)
     return robot_xml

@@ -9,13 +9,15 @@ import numpy as np
 
 from icub_grasp_env.errors import ModelBuildError
 from icub_grasp_env.robot.cache import robot_mjcf_path
-from icub_grasp_env.robot.physics import STATIC_CONAFFINITY, STATIC_CONTYPE
+from icub_grasp_env.robot.physics import STATIC_CONAFFINITY, STATIC_CONTYPE, set_contact_params
 from icub_grasp_env.robot.spec_tables import OBJECT_AREA, TABLE_HALF_SIZE, TABLE_POS, TABLE_TOP_Z
 
 OBJECT_BODY = "object"
 OBJECT_JOINT = "object_freejoint"
 OVERVIEW_EYE = (-0.75, 0.85, 1.4)
 OVERVIEW_TARGET = (-0.2, 0.1, 1.08)
+TABLE_FRICTION = 0.5
+"""Table friction: object-table friction is the larger of the two geoms', so the objects' 0.5."""
 
 
 def robot_spec() -> mujoco.MjSpec:
@@ -25,15 +27,17 @@ def robot_spec() -> mujoco.MjSpec:
 
 def _add_static_box(spec: mujoco.MjSpec, name: str, pos, half_size, rgba) -> None:
     """A box fixed in the world that touches the hand and the object."""
-    spec.worldbody.add_geom(
+    geom = spec.worldbody.add_geom(
         name=name,
         type=mujoco.mjtGeom.mjGEOM_BOX,
         pos=list(pos),
         size=list(half_size),
         rgba=list(rgba),
+        friction=[TABLE_FRICTION, 0.005, 0.0001],
         contype=STATIC_CONTYPE,
         conaffinity=STATIC_CONAFFINITY,
     )
+    set_contact_params(geom)
 
 
 def scene_spec() -> mujoco.MjSpec:
@@ -79,7 +83,8 @@ def add_object(spec: mujoco.MjSpec, object_mjcf_path: str | Path, pos, quat=(1, 
     """Attach the body `object` of an object MJCF to the world with a free joint at (pos, quat).
 
     The object's assets and other elements get the prefix `object/`; the body keeps the name
-    `object` and its free joint is `object_freejoint`.
+    `object` and its free joint is `object_freejoint`. Its colliding geoms get the scene's contact
+    stiffness (`set_contact_params`), as the hand's and the table's.
     """
     path = Path(object_mjcf_path)
     if not path.is_file():
@@ -93,3 +98,6 @@ def add_object(spec: mujoco.MjSpec, object_mjcf_path: str | Path, pos, quat=(1, 
     body = frame.attach_body(child.body(OBJECT_BODY), "object/", "")
     body.name = OBJECT_BODY
     body.add_freejoint(name=OBJECT_JOINT)
+    for geom in body.geoms:
+        if geom.contype or geom.conaffinity:
+            set_contact_params(geom)

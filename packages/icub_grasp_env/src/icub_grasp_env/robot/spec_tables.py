@@ -112,7 +112,25 @@ BODY_JOINT_KP: dict[str, float] = {
     "neck_roll": 100.0,
     "neck_yaw": 100.0,
 }
-"""Position-actuator gains (N m / rad) of the torso, arm and neck (SPEC: kp 100..990)."""
+"""Position-actuator gains (N m / rad) of the torso, arm and neck (the authors' kp 100..990)."""
+
+ARM_TORQUE_LIMITS: dict[str, float] = {
+    "torso_pitch": 10.0,
+    "torso_roll": 10.0,
+    "torso_yaw": 10.0,
+    "r_shoulder_pitch": 8.0,
+    "r_shoulder_roll": 8.0,
+    "r_shoulder_yaw": 5.0,
+    "r_elbow": 5.0,
+    "r_wrist_prosup": 2.0,
+    "r_wrist_pitch": 2.0,
+    "r_wrist_yaw": 2.0,
+}
+"""Force bounds (N m) of the torso and arm servos, so the palm or forearm driven into the table
+or an object pushes with tens of newtons, not the hundreds a kp of 200..990 gives. Derived (the
+URDF's effort 50000 is a placeholder): gravity is compensated, so each bound is about twice
+the torque that lifts the 1.13 kg bleach bottle at that joint's lever arm in the grasping postures
+(wrist ~8 cm, elbow ~25 cm, shoulder ~35 cm, torso ~45 cm from the held object's centre)."""
 
 INITIAL_HAND_MOTORS: dict[str, float] = {
     "r_hand_finger": 0.01,
