@@ -3,9 +3,10 @@
 The raw rate replays each episode's controls through `mj_step(model, data, nstep=frame_skip)`
 (5 physics steps per env step) on the env's own model from the episode's start state, so both
 loops simulate identical states. Each mode runs `--episodes` seeded episodes; env and raw runs
-alternate `--repeats` times and the fastest run of each counts (the machine is shared). Two
-modes: random actions, and the scripted demonstration (contact-rich, cartesian target still
-while the hand closes).
+alternate `--repeats` times and the fastest run of each counts (the machine is shared). Three
+modes: random actions; small random actions (0.2 x), where the physics is cheap and the Python
+overhead shows; and the scripted demonstration (contact-rich, cartesian target still while the
+hand closes).
 Run: python benchmarks/env_speed.py [--obj mustard_bottle] [--episodes 3] [--repeats 5]
 """
 
@@ -27,10 +28,14 @@ STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 MAX_STEPS = 1000
 
 
-def _episode(env, seed: int, scripted: bool) -> tuple[float, np.ndarray, np.ndarray]:
+MODES = {"random actions": 1.0, "small actions (0.2x)": 0.2, "scripted demonstration": None}
+"""Mode name -> the scale of uniform random actions (None: the scripted demonstration)."""
+
+
+def _episode(env, seed: int, scale: float | None) -> tuple[float, np.ndarray, np.ndarray]:
     """Seconds spent in env.step, the controls after each step, and the start state."""
     obs, _ = env.reset(seed=seed)
-    policy = DemonstrationPolicy() if scripted else None
+    policy = DemonstrationPolicy() if scale is None else None
     if policy is not None:
         policy.reset(env)
     rng = np.random.default_rng(seed)
@@ -39,7 +44,7 @@ def _episode(env, seed: int, scripted: bool) -> tuple[float, np.ndarray, np.ndar
     mujoco.mj_getState(model, data, start, STATE)
     controls, elapsed = [], 0.0
     for _ in range(MAX_STEPS):
-        action = policy.act(obs) if policy else rng.uniform(-1, 1, 15).astype(np.float32)
+        action = policy.act(obs) if policy else rng.uniform(-scale, scale, 15).astype(np.float32)
         begin = time.perf_counter()
         obs, _, terminated, truncated, _ = env.step(action)
         elapsed += time.perf_counter() - begin
@@ -60,12 +65,12 @@ def _raw(env, controls: np.ndarray, start: np.ndarray) -> float:
     return time.perf_counter() - begin
 
 
-def _compare(env, seeds: range, scripted: bool, repeats: int) -> tuple[int, float, float]:
+def _compare(env, seeds: range, scale: float | None, repeats: int) -> tuple[int, float, float]:
     """Env steps, and the fastest env and raw seconds over `repeats` alternating runs."""
-    recorded = [_episode(env, seed, scripted)[1:] for seed in seeds]
+    recorded = [_episode(env, seed, scale)[1:] for seed in seeds]
     env_s, raw_s = [], []
     for _ in range(repeats):
-        env_s.append(sum(_episode(env, seed, scripted)[0] for seed in seeds))
+        env_s.append(sum(_episode(env, seed, scale)[0] for seed in seeds))
         raw_s.append(sum(_raw(env, controls, start) for controls, start in recorded))
     return sum(len(controls) for controls, _ in recorded), min(env_s), min(raw_s)
 
@@ -89,8 +94,8 @@ def main() -> None:
     print(f"object {args.obj}; reset time {reset_s * 1000:.0f} ms (mean of {args.resets} seeds)")
 
     seeds = range(args.episodes)
-    for name, scripted in (("random actions", False), ("scripted demonstration", True)):
-        steps, env_s, raw_s = _compare(env, seeds, scripted, args.repeats)
+    for name, scale in MODES.items():
+        steps, env_s, raw_s = _compare(env, seeds, scale, args.repeats)
         print(
             f"{name:23s}: {steps} steps in {len(seeds)} episodes, env {steps / env_s:.0f} "
             f"steps/s, raw physics {steps / raw_s:.0f} steps/s, env cost / physics cost "
