@@ -32,8 +32,9 @@ demonstrations (demonstrations.py defaults) on seeds 0-19, lifts of 20 for the b
 / tomato soup can / mustard bottle: x = 0.025 gave 10 / 17 / 13 (the thumb knocks the box over
 on the approach), 0.03 gave 12 / 19 / 12, 0.035 gave 14 / 20 / 10 but leaves the arm no reachable
 grasp of the power drill in 2 of 20 single-placement resets (test_env_reset allows 1). With the
-grasp-physics changes (bounded motors, stiff contacts), seeds 100-109 lifted 7 / 10 / 9 of 10
-at this offset and 1 / 1 / 4 at (0, 0, 0). The pose carries it as `GraspPose.axis_point`."""
+grasp-physics changes (motors bounded at 0.07 N m, stiff contacts), seeds 100-109 lifted
+7 / 10 / 9 of 10 at this offset and 1 / 1 / 4 at (0, 0, 0). The pose carries it as
+`GraspPose.axis_point`."""
 
 ICUB_RIGHT_HAND: dict[str, Any] = {
     "cones": DEFAULT_CONES,  # right hand (robot right = +y) moving along -y, or front-top
