@@ -13,9 +13,9 @@ motion equally among them while they move freely; when a proximal phalanx is blo
 the distal ones keep closing, so the fingers wrap around it. The actuator gain is raised by the
 tendon's stiffness so that an unloaded finger reaches its target exactly (see `_gain`).
 
-Forces. Each motor's tendon force is bounded by MOTOR_TORQUE (model README, "Hand forces"), so
-a closed hand squeezes with a few newtons per finger, as the iCub's, not with the hundreds of
-newtons an unbounded position servo would push. The thumb's geoms collide with the other fingers
+Forces. Each motor's tendon force is bounded by MOTOR_TORQUE (model README, "Contacts and
+forces"), so a closed hand squeezes with about a newton per finger, not with the hundreds of
+newtons an unbounded position servo pushes. The thumb's geoms collide with the other fingers
 (THUMB_BIT), so it cannot pass through them.
 """
 
@@ -53,8 +53,8 @@ TOUCH_MARGIN = 0.002
 
 COUPLED_STIFFNESS = 0.01
 """Passive stiffness (N m / rad) of joints that share a tendon: it splits the tendon's motion
-equally; small beside MOTOR_TORQUE (the authors' 2 to 3 would take all of a bounded motor's torque
-at 0.05 rad, the hand being gravity-compensated nothing else needs it)."""
+equally, and is small beside MOTOR_TORQUE. The authors' 2 to 3 would take all of a bounded
+motor's force within 0.05 rad; the hand is gravity-compensated, so nothing else needs it."""
 
 MOTOR_TORQUE = 0.05
 """Bound (N m per unit of tendon length) of each hand motor's force: about 0.8 N at a fingertip
@@ -69,6 +69,8 @@ PALM_MASS = 0.248
 
 JOINT_DAMPING = 0.02
 JOINT_ARMATURE = 0.0005
+"""Per hand joint (N m s / rad, kg m^2): light enough that a bounded motor closes an unloaded
+finger in about a second (with 0.1 and 0.002 a motor had moved 0.49 of its 1.57 rad after 1 s)."""
 LOCKED_RANGE = 1e-6
 """MuJoCo needs lower < upper: a locked joint (middle_0) gets the range [0, LOCKED_RANGE]."""
 
