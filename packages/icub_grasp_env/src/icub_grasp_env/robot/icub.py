@@ -232,13 +232,13 @@ MjSpec by `icub_grasp_env.robot.icub.finish_robot`:
 
 ### Contacts and forces
 
-With the authors' settings (pyramidal cone, friction 3.5, MuJoCo's default solref/solimp,
-unbounded servos), fingertips sank 9-11 mm into the objects and a scripted grasp pressed the
-mustard bottle with 120-165 N (500 N in a full-close squeeze), since the closing position
-servos and the arm pushed without bound. The elliptic cone and the stiffer solref/solimp keep
-fingertip penetration under 1 mm; the motor bounds keep a full-close squeeze of a paper object
-under 50 N while the scripted grasp still lifts the 1.13 kg bleach bottle. The bounds are
-derived, not read from a datasheet (the URDF's efforts are 50000 placeholders): see
+With the authors' settings (pyramidal cone, friction 3.5, MuJoCo's default solref/solimp, unbounded
+servos), fingertips sank 9-11 mm into the objects and a scripted grasp pressed the mustard bottle
+with 120-165 N, since the closing position servos and the arm pushed without bound. The elliptic
+cone and the stiffer solref/solimp keep fingertips within about 1 mm of the surface (0.4-1.4 mm at
+most over 50 scripted grasps of each paper object); the motor bounds keep a full-close squeeze of a
+paper object under 50 N while the scripted grasp still lifts the 1.13 kg bleach bottle. The bounds
+are derived, not read from a datasheet (the URDF's efforts are 50000 placeholders): see
 `MOTOR_TORQUE` in `icub_grasp_env/robot/hand.py` and `ARM_TORQUE_LIMITS` in
 `icub_grasp_env/robot/spec_tables.py`. Measured figures: `python benchmarks/grasp_physics.py`.
 """
