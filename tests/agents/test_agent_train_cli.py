@@ -16,7 +16,7 @@ import torch
 from agent_envs import DICT_PENDULUM, TINY, base_checkpoint, train_run  # noqa: F401 (fixture)
 from resprect_agent import evaluate as evaluate_cli
 from resprect_agent.core.checkpoint import load_checkpoint
-from resprect_agent.core.metrics import COLUMNS
+from resprect_agent.core.metrics import COLUMNS, END_COLUMNS
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 HERE = Path(__file__).parent
@@ -38,7 +38,9 @@ def csv_without_wall_time(out: Path) -> list[list[str]]:
 def assert_run_outputs(out: Path, steps: int) -> None:
     """metrics.csv, TensorBoard tags, the plot, config and checkpoint are all there."""
     table = rows(out)
-    assert list(table[0]) == list(COLUMNS) and table[-1]["timesteps"] == steps
+    assert list(table[0]) == [*COLUMNS, *END_COLUMNS] and table[-1]["timesteps"] == steps
+    for row in table:  # every evaluation episode ended one of the named ways
+        assert sum(row[column] for column in END_COLUMNS) == pytest.approx(1.0)
     tb = EventAccumulator(str(out / "tensorboard"))
     tb.Reload()
     tags = tb.Tags()["scalars"]

@@ -57,7 +57,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(
         f"success rate {r.success_rate:.3f} over {len(r.returns)} episodes, "
-        f"mean return {r.mean_return:.2f}, mean length {r.mean_length:.1f}"
+        f"mean return {r.mean_return:.2f}, mean length {r.mean_length:.1f}; ended by "
+        + ", ".join(f"{end} {share:.2f}" for end, share in r.ends.items())
     )
     return 0
 

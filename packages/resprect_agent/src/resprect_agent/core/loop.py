@@ -12,7 +12,7 @@ from tqdm import tqdm
 
 from resprect_agent.config import Config
 from resprect_agent.core.buffer import ReplayBuffer
-from resprect_agent.core.evaluate import EvalResult
+from resprect_agent.core.evaluate import EvalResult, end_shares, episode_end
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.metrics import MetricsLog
 from resprect_agent.core.sac import SAC
@@ -35,6 +35,7 @@ class Trainer:
         self.episodes = 0
         self.successes: deque[float] = deque(maxlen=config.train_success_window)
         self.returns: deque[float] = deque(maxlen=config.train_success_window)
+        self.ends: deque[str] = deque(maxlen=config.train_success_window)  # episode_end()
         self.losses: dict[str, Any] = {}
         self.obs: Any = None
         self._episode_return = 0.0
@@ -63,6 +64,7 @@ class Trainer:
                 self.episodes += 1
                 self.successes.append(float(info.get("is_success", False)))
                 self.returns.append(self._episode_return)
+                self.ends.append(episode_end(terminated, info))
                 self.obs = None
             self.step += 1
             if self.step >= cfg.learning_starts and self.step % cfg.train_freq == 0:
@@ -88,6 +90,7 @@ class Trainer:
             "episodes": self.episodes,
             "successes": list(self.successes),
             "returns": list(self.returns),
+            "ends": list(self.ends),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -95,6 +98,7 @@ class Trainer:
         self.step, self.episodes = state["step"], state["episodes"]
         self.successes.extend(state["successes"])
         self.returns.extend(state["returns"])
+        self.ends.extend(state.get("ends", ()))  # absent from checkpoints before it was kept
 
 
 def run_training(
@@ -126,6 +130,7 @@ def run_training(
             if trainer.returns:
                 charts["episodic_return"] = trainer.returns[-1]
             log.scalars(step, "charts", charts)
+            log.ends(step, "charts/train", end_shares(trainer.ends))
         if step % cfg.eval_every == 0 or last:
             log.evaluation(step, evaluate(), wall_offset + elapsed, trainer.train_success())
         if last or (

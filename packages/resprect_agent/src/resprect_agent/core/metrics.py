@@ -9,7 +9,9 @@ import os
 from pathlib import Path
 from typing import Any
 
-from resprect_agent.core.evaluate import EvalResult
+from icub_grasp_env.envs.termination import TERMINATIONS
+
+from resprect_agent.core.evaluate import TERMINATED, TIME_LIMIT, EvalResult
 
 COLUMNS = (
     "timesteps",
@@ -19,6 +21,10 @@ COLUMNS = (
     "wall_time",
     "train_success_rate",
 )
+ENDS = (*TERMINATIONS, TIME_LIMIT, TERMINATED)
+END_COLUMNS = tuple(f"end_{end}" for end in ENDS)
+"""metrics.csv columns after COLUMNS: the share of the evaluation episodes that ended each way
+(ICubGrasp-v0's terminations, the step limit, another env's unnamed termination)."""
 
 
 def write_atomic(path: Path, data: bytes) -> None:
@@ -43,7 +49,7 @@ class MetricsLog:
         if resume_step is not None and self.csv_path.is_file():
             with self.csv_path.open() as f:  # rows written after the checkpoint are dropped
                 self.rows = [
-                    {k: int(v) if k == "timesteps" else float(v) for k, v in row.items()}
+                    {k: int(v) if k == "timesteps" else float(v) for k, v in row.items() if v}
                     for row in csv.DictReader(f)
                     if int(row["timesteps"]) <= resume_step
                 ]
@@ -70,15 +76,21 @@ class MetricsLog:
             "wall_time": wall_time,
             "train_success_rate": train_success,
         }
-        self.rows.append(row)
         self.scalars(step, "eval", {k: v for k, v in row.items() if k != "timesteps"})
+        self.ends(step, "eval", result.ends)
+        row.update({f"end_{end}": result.ends.get(end, 0.0) for end in ENDS})
+        self.rows.append(row)
         self.writer.flush()
         buf = io.StringIO()
-        out = csv.DictWriter(buf, fieldnames=COLUMNS)
+        out = csv.DictWriter(buf, fieldnames=COLUMNS + END_COLUMNS)
         out.writeheader()
         out.writerows(self.rows)
         write_atomic(self.csv_path, buf.getvalue().encode())
         self._plot()
+
+    def ends(self, step: int, group: str, shares: dict[str, float]) -> None:
+        """TensorBoard scalars ``group/end_<end>``: how recent episodes ended."""
+        self.scalars(step, group, {f"end_{end}": share for end, share in shares.items()})
 
     def _plot(self) -> None:
         """success_rate.png: evaluation and training success against env steps."""
