@@ -130,8 +130,9 @@ class ICubGraspEnv(gym.Env):
     (the robot model's README has the figures; `python benchmarks/grasp_physics.py` measures them):
     the elliptic friction cone with stiff contact parameters keeps fingertips within about 1 mm of
     the surface (the authors' pyramidal cone let them sink 9-12 mm); each hand motor's force is
-    bounded (0.05 N m, about 0.8 N at a fingertip) and the arm servos' too, so a full-close squeeze
-    of the hand stays under 50 N (a scripted grasp pressed with 120-200 N before) while a good
+    bounded (0.05 N m, about 0.8 N at a fingertip) and the arm servos' too, so the hand's
+    full-close squeeze stays under 50 N on the paper objects (the arm pushing the thumb onto the
+    flat pudding box can add to it) (a scripted grasp pressed with 120-200 N before) while a good
     grasp still lifts the 1.13 kg bleach bottle; the torso, upper arm, forearm and wrist collide
     with the table and the object, and the thumb with the fingers. The head keeps the object's
     estimated centre at the image centre: aimed at reset and re-aimed every step, so the torso's

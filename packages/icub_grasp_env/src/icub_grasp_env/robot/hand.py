@@ -54,14 +54,15 @@ TOUCH_MARGIN = 0.002
 COUPLED_STIFFNESS = 0.01
 """Passive stiffness (N m / rad) of joints that share a tendon: it splits the tendon's motion
 equally, and is small beside MOTOR_TORQUE. The authors' 2 to 3 would take all of a bounded
-motor's force within 0.05 rad; the hand is gravity-compensated, so nothing else needs it."""
+motor's force within 0.025 rad; the hand is gravity-compensated, so nothing else needs it."""
 
 MOTOR_TORQUE = 0.05
 """Bound (N m per unit of tendon length) of each hand motor's force: about 0.8 N at a fingertip
 6.5 cm from the proximal joint. Derived, not from a datasheet: the largest of the values tried
-(0.3, 0.15, 0.1, 0.07, 0.05) at which a full-close squeeze stays under 50 N on the seven paper
-objects (0.07 gave 62 N on the pudding box, 56 N on the bleach bottle), while the scripted grasp
-still lifts the 1.13 kg bleach bottle (figures in the model README)."""
+(0.3, 0.15, 0.1, 0.07, 0.05) at which a full-close squeeze of the seven paper objects stayed under
+50 N on the seeds first measured (0.07 gave 62 N on the pudding box, 56 N on the bleach bottle),
+while the scripted grasp still lifts the 1.13 kg bleach bottle. On the flat pudding box the arm
+can add to it: pushing the opposed thumb onto the box, up to 66 N on seeds 900-905."""
 
 PALM_MASS = 0.248
 """Mass (kg) of the r_hand body (the URDF's), given the palm box's inertia (the URDF's is a

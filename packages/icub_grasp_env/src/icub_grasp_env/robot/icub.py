@@ -51,7 +51,7 @@ HEAD_CAMERA_POS = (-0.10, 0.0, 0.335)
 EYE_TILT_DEG = 30.0
 """The head camera looks this far below the head's forward axis: the iCub's eyes tilt down, and
 its neck pitches down at most 40 degrees, too little to keep an object beside the grasping hand
-in view (of 140 seeded pregrasp postures, 87 needed more; with the tilt the neck reaches them).
+in view (of 140 seeded pregrasp postures, 87 needed more; with the tilt, 120 are in its reach).
 The icub-models URDF has no eye joints, so the eyes are held at this tilt."""
 
 ARMATURE_PER_KP = 3e-4
@@ -236,11 +236,12 @@ With the authors' settings (pyramidal cone, friction 3.5, MuJoCo's default solre
 servos), fingertips sank 9-11 mm into the objects and a scripted grasp pressed the mustard bottle
 with 120-165 N, since the closing position servos and the arm pushed without bound. The elliptic
 cone and the stiffer solref/solimp keep fingertips within about 1 mm of the surface (0.4-1.4 mm at
-most over 50 scripted grasps of each paper object); the motor bounds keep a full-close squeeze of a
-paper object under 50 N while the scripted grasp still lifts the 1.13 kg bleach bottle. The bounds
-are derived, not read from a datasheet (the URDF's efforts are 50000 placeholders): see
-`MOTOR_TORQUE` in `icub_grasp_env/robot/hand.py` and `ARM_TORQUE_LIMITS` in
-`icub_grasp_env/robot/spec_tables.py`. Measured figures: `python benchmarks/grasp_physics.py`.
+most over 50 scripted grasps of each paper object); the motor bounds keep the hand's full-close
+squeeze of a paper object under 50 N (the arm pushing the thumb onto the flat pudding box adds to
+it: up to 66 N) while the scripted grasp still lifts the 1.13 kg bleach bottle. The bounds are
+derived, not read from a datasheet (the URDF's efforts are 50000 placeholders): see `MOTOR_TORQUE`
+in `icub_grasp_env/robot/hand.py` and `ARM_TORQUE_LIMITS` in `icub_grasp_env/robot/spec_tables.py`.
+Measured figures: `python benchmarks/grasp_physics.py`.
 """
 
 

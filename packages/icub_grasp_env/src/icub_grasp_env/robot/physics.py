@@ -3,7 +3,7 @@
 The contact settings are chosen by measured outcome (model README, "Contacts"): with the authors'
 pyramidal cone, friction 3.5 and MuJoCo's default solver parameters, fingertips sank 9-10 mm
 into objects; the elliptic cone with impratio 10 and the stiffer CONTACT_SOLREF / SOLIMP below
-keep them under 1 mm while the grasp holds by friction.
+keep them within about 1 mm while the grasp holds by friction.
 """
 
 from __future__ import annotations

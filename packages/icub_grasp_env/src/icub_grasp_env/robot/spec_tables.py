@@ -130,7 +130,7 @@ ARM_TORQUE_LIMITS: dict[str, float] = {
 or an object pushes with tens of newtons, not the hundreds a kp of 200..990 gives. Derived (the
 URDF's effort 50000 is a placeholder): gravity is compensated, so each bound is about twice
 the torque that lifts the 1.13 kg bleach bottle at that joint's lever arm in the grasping postures
-(wrist ~8 cm, elbow ~25 cm, shoulder ~35 cm, torso ~45 cm from the held object's centre)."""
+(estimated: wrist ~8 cm, elbow ~25 cm, shoulder ~35 cm, torso ~45 cm from the held object)."""
 
 INITIAL_HAND_MOTORS: dict[str, float] = {
     "r_hand_finger": 0.01,
