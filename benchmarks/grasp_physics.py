@@ -27,6 +27,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from icub_grasp_env.demonstrations import DemonstrationPolicy
+from icub_grasp_env.errors import UnknownObjectError
 from icub_grasp_env.objects import resolve
 from icub_grasp_env.objects.proxies import PROXY_NAMES
 from icub_grasp_env.registration import register_all
@@ -161,6 +162,20 @@ def main() -> None:
         "--scans-only", action="store_true", help="skip the proxies (with --library)"
     )
     args = parser.parse_args()
+    if args.seeds < 1:
+        parser.error(f"--seeds is {args.seeds}; give 1 or more")
+    if args.library is not None and not os.path.isfile(os.path.join(args.library, "manifest.json")):
+        parser.error(
+            f"--library {args.library} holds no manifest.json; give the folder that "
+            "`asset-convert ycb <YCB folder> --out DIR` wrote"
+        )
+    if args.scans_only and args.library is None:
+        parser.error("--scans-only needs --library")
+    for name in args.objects:
+        try:
+            resolve(name)
+        except UnknownObjectError as error:
+            parser.error(str(error))
     register_all()
     seeds = range(args.seed0, args.seed0 + args.seeds)
     print(f"{args.seeds} scripted episodes per object, seeds {seeds.start}..{seeds.stop - 1}")
