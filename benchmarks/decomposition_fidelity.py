@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+from asset_convert.errors import AssetConvertError
 from asset_convert.objects import ycb_source
 from asset_convert.objects.decompose import (
     SCAN_COLLISION,
@@ -67,7 +68,10 @@ def parse_setting(text: str) -> tuple[str, CollisionOptions]:
                 f"{text}: no CollisionOptions field {key!r} ({', '.join(FIELD_TYPES)})"
             )
         kind = FIELD_TYPES[key]
-        changes[key] = bool(int(value)) if kind is bool else kind(value)
+        try:
+            changes[key] = bool(int(value)) if kind is bool else kind(value)
+        except ValueError:
+            raise SystemExit(f"{text}: {key}={value!r} is not a {kind.__name__}") from None
     return name, replace(CollisionOptions(), **changes)
 
 
@@ -118,7 +122,10 @@ def main() -> None:
     parser.add_argument("--library", nargs="+", type=Path, default=None)
     parser.add_argument("--only", nargs="+", default=None, help="measure these objects only")
     args = parser.parse_args()
-    dirs = ycb_source.object_dirs(args.ycb_dir)
+    try:
+        dirs = ycb_source.object_dirs(args.ycb_dir)
+    except AssetConvertError as error:
+        parser.error(str(error))
     if args.only:
         dirs = [d for d in dirs if any(name in d.name for name in args.only)]
     print(ROW.format(*HEADER, "fill"))
