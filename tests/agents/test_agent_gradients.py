@@ -79,7 +79,15 @@ def autograd_update(agent: SAC, batch: Batch) -> None:
     ((q - target) ** 2).mean(1).sum().backward()
     agent.critic_optimizer.step()
     q_pi, _ = agent.critic.q(agent.critic_inputs(batch.obs, action))
-    actor_loss = (alpha * log_prob - q_pi.min(0).values).mean()
+    q_pi = q_pi.min(0).values
+    actor_loss = (alpha * log_prob - q_pi).mean()
+    k = batch.demos
+    if agent.config.bc_weight and k:  # Q-filtered behaviour cloning on the demonstration rows
+        keep = (q.detach().min(0).values[:k] > q_pi.detach()[:k]).float().unsqueeze(1)
+        squared = ((action[:k] - batch.actions[:k]) * keep).square()
+        actor_loss = actor_loss + agent.config.bc_weight * q_pi.detach().abs().mean() * (
+            squared.mean()
+        )
     alpha_loss = -(agent.log_alpha * (log_prob.detach() + agent.target_entropy)).mean()
     agent.actor_optimizer.zero_grad()
     agent.alpha_optimizer.zero_grad()
@@ -100,16 +108,19 @@ def batch_with_base(n: int = 32) -> Batch:
     )
 
 
-@pytest.mark.parametrize("critic_input", ["plain", "total_action"])
+@pytest.mark.parametrize("critic_input", ["plain", "total_action", "behaviour_cloning"])
 def test_update_gradients_match_the_autograd_update(critic_input: str) -> None:
     torch.manual_seed(0)
     index = {}
     if critic_input == "total_action":  # RESPRECT: critics see obs without entry 2, base + action
         index = {"critic_obs_index": np.array([0, 1, 3, 4]), "base_index": np.array([2])}
-    config = Config(hidden_sizes=(24, 24), batch_size=32, gamma=0.9)
+    bc_weight = 0.4 if critic_input == "behaviour_cloning" else 0.0
+    config = Config(hidden_sizes=(24, 24), batch_size=32, gamma=0.9, bc_weight=bc_weight)
     agent = SAC(5, -np.ones(1), np.ones(1), config, CPU, **index)
-    reference = copy.deepcopy(agent)
+    reference, original = copy.deepcopy(agent), copy.deepcopy(agent)
     batch = batch_with_base()
+    if bc_weight:  # the first 16 rows are demonstrations
+        batch = batch._replace(demos=16)
     torch.manual_seed(7)
     agent.update(batch)
     torch.manual_seed(7)
@@ -122,6 +133,16 @@ def test_update_gradients_match_the_autograd_update(critic_input: str) -> None:
         ):
             torch.testing.assert_close(p.grad, r.grad, **CLOSE, msg=f"{part}.{name}")
     torch.testing.assert_close(agent.log_alpha.grad, reference.log_alpha.grad, **CLOSE)
+
+    if bc_weight:  # the Q filter keeps some demonstration rows and drops others
+        torch.manual_seed(7)
+        assert copy.deepcopy(original).update(batch)["bc_loss"] > 0
+        torch.manual_seed(7)
+        action = original.actor.sample(torch.cat([batch.next_obs, batch.obs]))[0][32:48]
+        q_data = original.critic.q(original.critic_inputs(batch.obs, batch.actions))[0]
+        q_pi = reference.critic.q(reference.critic_inputs(batch.obs[:16], action))[0]
+        kept = int((q_data.min(0).values[:16] > q_pi.min(0).values).sum())
+        assert 0 < kept < 16, kept
 
     if critic_input == "total_action":  # the actions of the actor loss: some totals clip
         torch.manual_seed(7)

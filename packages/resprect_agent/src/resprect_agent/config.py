@@ -62,6 +62,19 @@ class Config:
     device: str = _f("auto", "torch device: cpu, cuda, cuda:N or auto (cuda when available)")
     torch_threads: int = _f(0, "torch intra-op threads; 0 keeps torch's default")
     gpayn_demo_transitions: int = _f(10_000, "demonstration transitions prefilled by gpayn")
+    demo_batch_share: float = _f(
+        0.0,
+        "share of each minibatch drawn from gpayn's demonstrations, kept in a buffer of their "
+        "own; 0: they sit in the replay buffer like any transition (the paper)",
+    )
+    bc_weight: float = _f(
+        0.0,
+        "weight of the Q-filtered behaviour-cloning term on the demonstration rows of a batch "
+        "(needs demo_batch_share > 0; 0: none, the paper)",
+    )
+    demo_close_steps: int = _f(
+        500, "env steps over which the scripted demonstrations close the hand (the paper: 500)"
+    )
     reptile_objects: str = _f("", "reptile meta-training objects: names, comma list or a named set")
     reptile_inner_steps: int = _f(1_000, "reptile env steps of SAC per object per meta iteration")
     reptile_meta_iterations: int = _f(100, "reptile meta iterations (objects visited round robin)")
@@ -76,7 +89,10 @@ PRESETS: dict[str, Config] = {
         eval_every=5_000,
         eval_episodes=5,
         checkpoint_every=5_000,
-        gpayn_demo_transitions=2_000,
+        gpayn_demo_transitions=20_000,
+        demo_batch_share=0.5,
+        bc_weight=0.4,
+        demo_close_steps=40,
         reptile_inner_steps=500,
         reptile_meta_iterations=20,
     ),

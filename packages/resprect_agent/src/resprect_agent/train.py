@@ -20,7 +20,6 @@ import numpy as np
 import torch
 
 from resprect_agent.config import PRESETS, Config, from_dict, load_config, to_dict, with_values
-from resprect_agent.core.buffer import ReplayBuffer
 from resprect_agent.core.checkpoint import (
     AGENT_PARTS,
     LAST,
@@ -156,7 +155,7 @@ def train(args: argparse.Namespace) -> Path:
 
     flatten = ObsFlattener(env.observation_space)
     agent = method.make_agent(flatten, env, ctx)
-    buffer = ReplayBuffer(config.buffer_size, flatten.dim, env.action_space.shape[0], device)
+    buffer = method.make_buffer(ctx, flatten.dim, env.action_space.shape[0])
     trainer = Trainer(agent, env, buffer, flatten, config)
     meta = run_meta(
         method, config, spec, flatten, env, base if resumed else method.base_record(env, ctx)

@@ -18,6 +18,7 @@ class Batch(NamedTuple):
     rewards: torch.Tensor
     next_obs: torch.Tensor
     terminated: torch.Tensor
+    demos: int = 0  # the first ``demos`` rows are demonstration transitions
 
 
 class ReplayBuffer:

@@ -159,8 +159,9 @@ class SAC:
         _, tapes = self.critic.q(self.critic_inputs(batch.obs, action), dtype)
         q_pi, grad_critic_action = self.critic.input_grad_of_min(tapes, -1.0 / n, action.shape[1])
         grad_action = self.critic_inputs.action_grad(batch.obs, action, grad_critic_action)
+        bc_loss = self._behaviour_cloning(batch, action, q.min(0).values, q_pi, grad_action)
         self.actor.backward(actor_tape.rows(slice(n, None)), grad_action, alpha / n)
-        actor_loss = (alpha * log_prob - q_pi).mean()
+        actor_loss = (alpha * log_prob - q_pi).mean() + bc_loss
         entropy_gap = log_prob.mean() + self.target_entropy
         self.log_alpha.grad = -entropy_gap
         alpha_loss = -self.log_alpha * entropy_gap
@@ -176,7 +177,31 @@ class SAC:
             "alpha": alpha,
             "q": q.mean(),
             "entropy": -log_prob.mean(),
+            "bc_loss": bc_loss,
         }
+
+    def _behaviour_cloning(
+        self,
+        batch: Batch,
+        action: torch.Tensor,
+        q_data: torch.Tensor,
+        q_pi: torch.Tensor,
+        grad_action: torch.Tensor,
+    ) -> torch.Tensor:
+        """The Q-filtered behaviour-cloning term of the actor loss on the batch's demo rows.
+
+        ``bc_weight * mean|Q| * mean((a - a_demo)^2)`` (TD3+BC's scale, Fujimoto & Gu 2021) over
+        the demonstration rows whose action the critics value above the actor's (the Q filter of
+        Nair et al. 2018); its d/d(action) is added to ``grad_action`` in place.
+        """
+        k = batch.demos
+        if not (self.config.bc_weight and k):
+            return q_pi.new_zeros(())
+        keep = (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
+        error = (action[:k] - batch.actions[:k]) * keep
+        weight = self.config.bc_weight * q_pi.abs().mean() / (k * action.shape[1])
+        grad_action[:k] += 2.0 * weight * error
+        return weight * error.square().sum()
 
     def train(self, buffer: ReplayBuffer, gradient_steps: int) -> dict[str, torch.Tensor]:
         """``gradient_steps`` updates on minibatches of the buffer; the last step's losses."""

@@ -10,6 +10,7 @@ import gymnasium as gym
 import torch
 
 from resprect_agent.config import Config
+from resprect_agent.core.buffer import ReplayBuffer
 from resprect_agent.core.evaluate import Policy
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.loop import Trainer
@@ -60,6 +61,10 @@ class Method:
     def make_agent(self, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> SAC:
         """The agent's networks and inputs, randomly initialised."""
         return new_agent(flatten, env, ctx)
+
+    def make_buffer(self, ctx: Context, obs_dim: int, act_dim: int) -> ReplayBuffer:
+        """The empty replay buffer of a run."""
+        return ReplayBuffer(ctx.config.buffer_size, obs_dim, act_dim, ctx.device)
 
     def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
         """Initialise a fresh run's agent from the base (nothing here; skipped on resume)."""

@@ -19,5 +19,5 @@ class DemonstrationsMethod(Method):
 
     def eval_policy(self, env: gym.Env, ctx: Context) -> tuple[Policy, Callable | None]:
         """The scripted policy's ``act``; its ``reset(env)`` after every env reset."""
-        policy = demonstration_policy()
+        policy = demonstration_policy(ctx.config)
         return policy.act, policy.reset

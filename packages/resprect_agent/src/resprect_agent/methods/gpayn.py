@@ -2,34 +2,59 @@
 
 from __future__ import annotations
 
+from resprect_agent.config import Config
+from resprect_agent.core.buffer import ReplayBuffer
+from resprect_agent.core.demo_mix import DemonstrationMix
 from resprect_agent.core.loop import Trainer
-from resprect_agent.errors import EnvSetupError
+from resprect_agent.errors import ConfigError, EnvSetupError
 from resprect_agent.methods.base import Context, Method
 
 
-def demonstration_policy():
+def demonstration_policy(config: Config):
     """The env package's scripted grasping pipeline (imported lazily: only two methods use it)."""
     try:
         from icub_grasp_env.demonstrations import DemonstrationPolicy
     except ImportError as err:
         raise EnvSetupError(f"scripted demonstrations are unavailable ({err})") from None
-    return DemonstrationPolicy()
+    return DemonstrationPolicy(close_steps=config.demo_close_steps)
 
 
 class GPAYNMethod(Method):
-    """SAC with ``gpayn_demo_transitions`` demonstration transitions prefilled in the buffer."""
+    """SAC with ``gpayn_demo_transitions`` demonstration transitions prefilled in the buffer.
+
+    With ``demo_batch_share`` > 0 the demonstrations get a buffer of their own and that share of
+    every minibatch, and ``bc_weight`` adds a behaviour-cloning term on them (deviations from the
+    paper, see the ``cpu`` preset).
+    """
 
     name = "gpayn"
 
+    def make_buffer(self, ctx: Context, obs_dim: int, act_dim: int) -> ReplayBuffer:
+        """The replay buffer, or with ``demo_batch_share`` the online + demonstration pair."""
+        cfg = ctx.config
+        online = super().make_buffer(ctx, obs_dim, act_dim)
+        if not cfg.demo_batch_share:
+            if cfg.bc_weight:
+                raise ConfigError(
+                    "bc_weight needs demonstration rows in each batch: set demo_batch_share "
+                    "(for example 0.5) or bc_weight=0"
+                )
+            return online
+        # twice the transitions: room for all of them even if every one ended an episode
+        demos = ReplayBuffer(2 * cfg.gpayn_demo_transitions, obs_dim, act_dim, ctx.device)
+        return DemonstrationMix(online, demos, cfg.demo_batch_share)
+
     def before_training(self, trainer: Trainer, ctx: Context) -> None:
         """Roll out the demonstrations into the trainer's buffer (not counted as env steps)."""
-        policy, env, flatten = demonstration_policy(), trainer.env, trainer.flatten
+        policy, env, flatten = demonstration_policy(ctx.config), trainer.env, trainer.flatten
+        buffer = trainer.buffer
+        add = buffer.add_demonstration if isinstance(buffer, DemonstrationMix) else buffer.add
         obs, _ = env.reset(seed=ctx.seed + 1_000_000)
         policy.reset(env)
         for _ in range(ctx.config.gpayn_demo_transitions):
             action = policy.act(obs)
             next_obs, reward, terminated, truncated, _ = env.step(action)
-            trainer.buffer.add(flatten(obs), action, reward, flatten(next_obs), terminated)
+            add(flatten(obs), action, reward, flatten(next_obs), terminated)
             obs = next_obs
             if terminated or truncated:
                 obs, _ = env.reset()
