@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 from icub_grasp_env.envs import ICubGraspEnv, SuperquadricPlanner
+from icub_grasp_env.envs.pose import ypr_to_matrix
 from icub_grasp_env.errors import PlanningError
 from icub_grasp_env.objects import object_sets
 
@@ -99,6 +100,21 @@ def test_observation_shapes_and_privileged_pose(env):
     )
     assert np.linalg.norm(obs["superquadric_center"] - obs["object_pose"][:3]) < 0.05
     assert info == {"is_success": False, "termination": None, "object": OBJ}
+
+
+def test_hand_frame_keys_hold_the_centre_in_the_hand_frame_and_the_hand_rotation():
+    env = gym.make("ICubGrasp-v0", obj=OBJ, hand_frame=True)
+    obs, _ = env.reset(seed=3)
+    for _ in range(5):
+        obs, *_ = env.step(env.action_space.sample())
+    assert env.observation_space.contains(obs)
+    rotation = ypr_to_matrix(obs["cartesian"][3:])  # the same pose as cartesian says
+    np.testing.assert_allclose(obs["hand_rotation"], rotation.reshape(9), atol=1e-9)
+    expected = rotation.T @ (obs["superquadric_center"] - obs["cartesian"][:3])
+    np.testing.assert_allclose(obs["center_in_hand"], expected, atol=1e-9)
+    # 5 cm before the planned grasp, the centre lies ahead of the palm (hand z) near the axis
+    assert 0.05 < obs["center_in_hand"][2] < 0.2
+    env.close()
 
 
 def test_same_seed_same_episode_bit_for_bit(env):

@@ -72,6 +72,12 @@ class Config:
         "weight of the Q-filtered behaviour-cloning term on the demonstration rows of a batch "
         "(needs demo_batch_share > 0; 0: none, the paper)",
     )
+    hand_frame_obs: bool = _f(
+        False,
+        "ICubGrasp envs: add the superquadric centre in the hand frame and the hand's rotation "
+        "matrix to the observation (hand_frame=True; derived from cartesian and "
+        "superquadric_center, no new information); off: the authors' keys (the paper)",
+    )
     demo_close_steps: int = _f(
         500, "env steps over which the scripted demonstrations close the hand (the paper: 500)"
     )
@@ -93,6 +99,7 @@ PRESETS: dict[str, Config] = {
         demo_batch_share=0.5,
         bc_weight=0.4,
         demo_close_steps=40,
+        hand_frame_obs=True,
         reptile_inner_steps=500,
         reptile_meta_iterations=20,
     ),

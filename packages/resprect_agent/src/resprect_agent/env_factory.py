@@ -23,6 +23,7 @@ class EnvSpec:
     max_episode_steps: int | None = None
     features: str = "none"
     weights: str | None = None
+    hand_frame: bool = False  # ICubGrasp envs: the hand-frame observation keys (hand_frame_obs)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values for a checkpoint."""
@@ -48,6 +49,8 @@ def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.
         kwargs["obj"] = names if "," in name else names[0]
     if spec.features != "none":
         kwargs["obs_mode"] = "pixels"
+    if spec.hand_frame and spec.id.startswith("ICubGrasp"):
+        kwargs["hand_frame"] = True
     if spec.max_episode_steps is not None:
         kwargs["max_episode_steps"] = spec.max_episode_steps
     try:

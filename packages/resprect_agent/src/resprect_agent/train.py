@@ -108,7 +108,6 @@ def run_meta(
 def train(args: argparse.Namespace) -> Path:
     """Run the command; returns the output folder."""
     method = get_method(args.method)
-    spec = EnvSpec(args.env, args.obj, args.max_episode_steps, args.features, args.weights)
     out = (
         args.out
         or Path("runs") / f"{method.name}-{(args.obj or args.env).replace(',', '+')}-{args.seed}"
@@ -129,6 +128,10 @@ def train(args: argparse.Namespace) -> Path:
         if method.needs_base and args.base is None:
             raise ConfigError(f"method {method.name} needs a base policy: add --base CHECKPOINT")
         base = load_checkpoint(args.base) if method.needs_base else None
+    spec = EnvSpec(
+        args.env, args.obj, args.max_episode_steps, args.features, args.weights,
+        config.hand_frame_obs,
+    )  # fmt: skip
     seed_everything(args.seed)
     if config.torch_threads:
         torch.set_num_threads(config.torch_threads)

@@ -17,7 +17,12 @@ from icub_grasp_env.envs.camera import HeadCamera
 from icub_grasp_env.envs.contacts import FingertipTouch
 from icub_grasp_env.envs.gaze import GazeTracker
 from icub_grasp_env.envs.grasp_planners import GraspPlanner
-from icub_grasp_env.envs.observation import OBS_MODES, FrameHistory, observation_space
+from icub_grasp_env.envs.observation import (
+    OBS_MODES,
+    FrameHistory,
+    center_in_hand,
+    observation_space,
+)
 from icub_grasp_env.envs.placement import RESTING_POSE_MODES, Placement
 from icub_grasp_env.envs.pose import cartesian_pose, matrix_to_ypr, ypr_to_quat
 from icub_grasp_env.envs.reset import EpisodeStart, EpisodeStarter
@@ -85,6 +90,10 @@ class ICubGraspEnv(gym.Env):
     the object centre, fixed for the episode). `obs_mode="pixels"` adds `pixels`, uint8
     (3, H, W, 3): the head-camera RGB frames t, t-1, t-2, most recent first (at reset, three copies
     of the first frame). `privileged=True` adds `object_pose` (7: position + wxyz quaternion).
+    `hand_frame=True` adds `center_in_hand` (3: the superquadric centre in the hand frame, m) and
+    `hand_rotation` (9: the hand frame's rotation matrix, row-major): nothing that `cartesian` and
+    `superquadric_center` do not hold, in the form a network learns from (yaw/pitch/roll and a
+    world-frame centre make the approach a rotation the network must learn first).
 
     ## Rewards
 
@@ -117,7 +126,8 @@ class ICubGraspEnv(gym.Env):
 
     `obj` (an object name or MJCF path, a list of them, or a set of `object_sets()` such as
     `"ycb_video"` or `"procedural"`: one is drawn per episode), `grasp_planner` (`"superquadrics"`
-    or a `GraspPlanner`), `obs_mode` (`"state"`, `"pixels"`), `privileged` (False),
+    or a `GraspPlanner`), `obs_mode` (`"state"`, `"pixels"`), `privileged` (False), `hand_frame`
+    (False),
     `max_episode_steps` (2000), `render_mode` (None, `"rgb_array"`, `"human"`), `image_size`
     ((224, 224), pixel observations), `object_x_range`, `object_y_range` (world metres; default
     `OBJECT_AREA`), `max_reset_attempts` (10), `resting_pose` (`"first"`, `"any"`). Through
@@ -159,6 +169,7 @@ class ICubGraspEnv(gym.Env):
         grasp_planner: str | GraspPlanner = "superquadrics",
         obs_mode: str = "state",
         privileged: bool = False,
+        hand_frame: bool = False,
         max_episode_steps: int = 2000,
         render_mode: str | None = None,
         image_size: tuple[int, int] = (224, 224),
@@ -171,6 +182,7 @@ class ICubGraspEnv(gym.Env):
         arguments.choice("resting_pose", resting_pose, RESTING_POSE_MODES)
         self.obs_mode, self.render_mode = obs_mode, arguments.render_mode(render_mode)
         self.privileged = arguments.flag("privileged", privileged)
+        self.hand_frame = arguments.flag("hand_frame", hand_frame)
         self.max_episode_steps = arguments.positive_int("max_episode_steps", max_episode_steps)
         self.max_reset_attempts = arguments.positive_int("max_reset_attempts", max_reset_attempts)
         self.image_size = arguments.image_size(image_size)
@@ -188,7 +200,9 @@ class ICubGraspEnv(gym.Env):
                 self._asset(name)
         self.frame_skip = FRAME_SKIP
         self.action_space = spaces.Box(-1.0, 1.0, shape=(15,), dtype=np.float32)
-        self.observation_space = observation_space(obs_mode, self.privileged, self.image_size)
+        self.observation_space = observation_space(
+            obs_mode, self.privileged, self.image_size, self.hand_frame
+        )
         self._scenes: dict[str, tuple[Scene, mujoco.MjData]] = {}
         self._camera: HeadCamera | None = None
         self._viewer = None
@@ -361,6 +375,11 @@ class ICubGraspEnv(gym.Env):
             "touch": touch,
             "superquadric_center": self.episode_start.center.copy(),
         }
+        if self.hand_frame:
+            obs["center_in_hand"] = center_in_hand(
+                obs["superquadric_center"], self._hand_pos, self._hand_mat
+            )
+            obs["hand_rotation"] = self._hand_mat.reshape(9).copy()
         if self.obs_mode == "pixels":
             obs["pixels"] = self._frames.frames.copy()
         if self.privileged:

@@ -15,14 +15,20 @@ def _unbounded(size: int) -> spaces.Box:
     return spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
 
 
-def observation_space(obs_mode: str, privileged: bool, image_size: tuple[int, int]) -> spaces.Dict:
-    """The Dict space: cartesian, joints, touch, superquadric_center (+ pixels, + object_pose)."""
+def observation_space(
+    obs_mode: str, privileged: bool, image_size: tuple[int, int], hand_frame: bool = False
+) -> spaces.Dict:
+    """The Dict space: cartesian, joints, touch, superquadric_center (+ center_in_hand and
+    hand_rotation, + pixels, + object_pose)."""
     keys: dict[str, spaces.Space] = {
         "cartesian": _unbounded(6),
         "joints": _unbounded(NUM_MOTORS),
         "touch": spaces.Box(0.0, 1.0, shape=(NUM_FINGERS,), dtype=np.float64),
         "superquadric_center": _unbounded(3),
     }
+    if hand_frame:
+        keys["center_in_hand"] = _unbounded(3)
+        keys["hand_rotation"] = spaces.Box(-1.0, 1.0, shape=(9,), dtype=np.float64)
     if obs_mode == "pixels":
         keys["pixels"] = spaces.Box(0, 255, shape=(NUM_FRAMES, *image_size, 3), dtype=np.uint8)
     if privileged:
@@ -44,3 +50,8 @@ class FrameHistory:
         """Shift the history one step and put the new frame first."""
         self.frames[1:] = self.frames[:-1].copy()
         self.frames[0] = frame
+
+
+def center_in_hand(center: np.ndarray, hand_pos: np.ndarray, hand_mat: np.ndarray) -> np.ndarray:
+    """A world point in the hand frame (m): R^T (center - hand_pos), R the hand's rotation."""
+    return hand_mat.reshape(3, 3).T @ (center - hand_pos)

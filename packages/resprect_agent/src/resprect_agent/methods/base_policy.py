@@ -28,8 +28,12 @@ def check_spaces(
     """Raise a one-line error when a checkpoint's spaces differ from the env's."""
     mine = spaces_of(flatten, action_space)
     if recorded["obs"] != mine["obs"]:
+        hint = ""
+        if ("center_in_hand" in recorded["obs"]) != ("center_in_hand" in mine["obs"]):
+            hint = f"; add --set hand_frame_obs={'center_in_hand' in recorded['obs']} as it was"
         raise SpaceMismatchError(
-            f"{what}: observation space {recorded['obs']} does not match the env's {mine['obs']}"
+            f"{what}: observation space {recorded['obs']} does not match the env's "
+            f"{mine['obs']}{hint}"
         )
     if (recorded["action_low"], recorded["action_high"]) != (
         mine["action_low"],
