@@ -1,4 +1,4 @@
-"""SAC update rate: ours against Stable-Baselines3's SAC, same networks, batch, device, one run.
+"""SAC update rate: ours (hand-written and autograd backward) against Stable-Baselines3's SAC.
 
     python benchmarks/sac_speed.py [--device cpu|cuda] [--threads N] [--case cpu paper state-2048]
 
@@ -15,7 +15,9 @@ Many short repeats alternate between the runs so that load on a shared machine h
 the median rate of the repeats is printed, with our rate / SB3's. Only the gradient steps are
 timed: SB3's ``model.train(gradient_steps=n, batch_size=256)`` on a filled buffer against our
 ``SAC.train(buffer, n)``. "ours fp32" is the like-for-like comparison (both float32); "ours bf16"
-is our optional bfloat16 compute (``--set bf16=true``).
+is our optional bfloat16 compute (``--set bf16=true``); "ours autograd" is the same float32 update
+with torch autograd's gradients (``--set backward=autograd``), and "manual/autograd" the ratio of
+the "ours fp32" rate to it.
 """
 
 from __future__ import annotations
@@ -46,9 +48,9 @@ class ShapeEnv(gym.Env):
         self.action_space = gym.spaces.Box(-1.0, 1.0, (ACT_DIM,), np.float32)
 
 
-def ours(hidden: int, obs_dim: int, device: torch.device, bf16: bool):
+def ours(hidden: int, obs_dim: int, device: torch.device, bf16: bool, backward: str = "manual"):
     """A timed function running n gradient steps of our SAC."""
-    config = Config(hidden_sizes=(hidden, hidden), batch_size=BATCH, bf16=bf16)
+    config = Config(hidden_sizes=(hidden, hidden), batch_size=BATCH, bf16=bf16, backward=backward)
     agent = SAC(obs_dim, -np.ones(ACT_DIM), np.ones(ACT_DIM), config, device)
     buffer = ReplayBuffer(FILL, obs_dim, ACT_DIM, device)
     rng = np.random.default_rng(0)
@@ -101,7 +103,7 @@ def rate(run, steps: int, device: torch.device) -> float:
 
 
 def main() -> None:
-    """Print one line per network size: update rates and the ratio to SB3."""
+    """Print one line per network size: update rates, the ratios to SB3 and manual/autograd."""
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu")
     p.add_argument("--threads", type=int, default=torch.get_num_threads())
@@ -117,6 +119,7 @@ def main() -> None:
         runs = {
             "ours fp32": ours(hidden, obs_dim, device, bf16=False),
             "ours bf16": ours(hidden, obs_dim, device, bf16=True),
+            "ours autograd": ours(hidden, obs_dim, device, bf16=False, backward="autograd"),
             "sb3 fp32": sb3(hidden, obs_dim, device),
         }
         steps = {}
@@ -132,7 +135,10 @@ def main() -> None:
         print(
             f"{case} (2x{hidden}, obs {obs_dim}): sb3 {base:7.2f} upd/s | "
             f"ours fp32 {med['ours fp32']:7.2f} upd/s ({med['ours fp32'] / base:.2f}x) | "
-            f"ours bf16 {med['ours bf16']:7.2f} upd/s ({med['ours bf16'] / base:.2f}x)"
+            f"ours bf16 {med['ours bf16']:7.2f} upd/s ({med['ours bf16'] / base:.2f}x) | "
+            f"ours autograd {med['ours autograd']:7.2f} upd/s "
+            f"({med['ours autograd'] / base:.2f}x) | "
+            f"manual/autograd {med['ours fp32'] / med['ours autograd']:.2f}x"
         )
 
 

@@ -76,3 +76,13 @@ def test_gpayn_checkpoints_its_demonstrations_apart(tmp_path) -> None:
     assert main([*common, "--resume", "--total-timesteps", "80"]) == 0
     buffer = load_checkpoint(tmp_path / "checkpoints" / "last.pt")["buffer"]
     assert len(buffer["demos"]["positions"]) == 60 and len(buffer["online"]["positions"]) == 80
+
+
+def test_gpayn_pretrains_on_its_demonstrations_before_the_first_env_step(tmp_path) -> None:
+    """TINY trains 2 gradient steps every 5 env steps: 40 env steps add 16 to the 25 offline."""
+    pytest.importorskip("icub_grasp_env")
+    args = ["--method", "gpayn", "--obj", "mustard_bottle", "--out", str(tmp_path), *TINY]
+    small = ["--max-episode-steps", "40", "--set", "gpayn_demo_transitions=60"]
+    pretrain = ["--set", "gpayn_pretrain_steps=25", "--total-timesteps", "40"]
+    assert main([*args, *small, *pretrain, "--set", "eval_every=40"]) == 0
+    assert load_checkpoint(tmp_path / "checkpoints" / "last.pt")["updates"] == 25 + 16

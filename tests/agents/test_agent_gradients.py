@@ -1,21 +1,26 @@
-"""The hand-written backward of the SAC update gives autograd's gradients, and FusedAdam torch's."""
+"""The hand-written backward of the SAC update gives the package's autograd update's gradients
+(core.sac_autograd) and trains to the same parameters; FusedAdam steps as torch's Adam."""
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 
 import numpy as np
 import pytest
 import torch
 from resprect_agent.config import Config
+from resprect_agent.core import checkpoint as ckpt
 from resprect_agent.core import dense
 from resprect_agent.core.adam import FusedAdam
-from resprect_agent.core.buffer import Batch
+from resprect_agent.core.buffer import Batch, ReplayBuffer
+from resprect_agent.core.demo_mix import DemonstrationMix
 from resprect_agent.core.networks import Actor, mlp
 from resprect_agent.core.sac import SAC
+from resprect_agent.errors import ConfigError
 
 CPU = torch.device("cpu")
-CLOSE = {"rtol": 1e-4, "atol": 1e-6}
+CLOSE = {"rtol": 1e-5, "atol": 1e-6}
 
 
 def grads(params) -> list[torch.Tensor]:
@@ -63,37 +68,6 @@ def test_actor_backward_matches_autograd() -> None:
         torch.testing.assert_close(g, p.grad, **CLOSE, msg=name)
 
 
-def autograd_update(agent: SAC, batch: Batch) -> None:
-    """The textbook SAC update (as Stable-Baselines3 and CleanRL order it), by autograd."""
-    alpha = agent.log_alpha.detach().exp()
-    # a' ~ pi(s') and a ~ pi(s) from one draw of the noise, in the order the update draws it
-    n = batch.obs.shape[0]
-    actions, log_probs, _ = agent.actor.sample(torch.cat([batch.next_obs, batch.obs]))
-    (next_action, action), (next_log_prob, log_prob) = actions.split(n), log_probs.split(n)
-    with torch.no_grad():
-        next_q, _ = agent.critic_target.q(agent.critic_inputs(batch.next_obs, next_action))
-        soft = next_q.min(0).values - alpha * next_log_prob
-        target = batch.rewards + agent.config.gamma * (1 - batch.terminated) * soft
-    q, _ = agent.critic.q(agent.critic_inputs(batch.obs, batch.actions))
-    agent.critic_optimizer.zero_grad()
-    ((q - target) ** 2).mean(1).sum().backward()
-    agent.critic_optimizer.step()
-    q_pi, _ = agent.critic.q(agent.critic_inputs(batch.obs, action))
-    q_pi = q_pi.min(0).values
-    actor_loss = (alpha * log_prob - q_pi).mean()
-    k = batch.demos
-    if agent.config.bc_weight and k:  # Q-filtered behaviour cloning on the demonstration rows
-        keep = (q.detach().min(0).values[:k] > q_pi.detach()[:k]).float().unsqueeze(1)
-        squared = ((action[:k] - batch.actions[:k]) * keep).square()
-        actor_loss = actor_loss + agent.config.bc_weight * q_pi.detach().abs().mean() * (
-            squared.mean()
-        )
-    alpha_loss = -(agent.log_alpha * (log_prob.detach() + agent.target_entropy)).mean()
-    agent.actor_optimizer.zero_grad()
-    agent.alpha_optimizer.zero_grad()
-    (actor_loss + alpha_loss).backward(inputs=[*agent.actor.parameters(), agent.log_alpha])
-
-
 def batch_with_base(n: int = 32) -> Batch:
     """Observations whose entry 2 is a base action near the bounds, so the total action clips."""
     g = torch.Generator().manual_seed(4)
@@ -108,23 +82,32 @@ def batch_with_base(n: int = 32) -> Batch:
     )
 
 
-@pytest.mark.parametrize("critic_input", ["plain", "total_action", "behaviour_cloning"])
-def test_update_gradients_match_the_autograd_update(critic_input: str) -> None:
+@pytest.mark.parametrize(
+    "critic_input", ["plain", "total_action", "behaviour_cloning", "behaviour_cloning_unfiltered"]
+)
+def test_manual_update_gradients_match_the_autograd_update(critic_input: str) -> None:
     torch.manual_seed(0)
     index = {}
     if critic_input == "total_action":  # RESPRECT: critics see obs without entry 2, base + action
         index = {"critic_obs_index": np.array([0, 1, 3, 4]), "base_index": np.array([2])}
-    bc_weight = 0.4 if critic_input == "behaviour_cloning" else 0.0
-    config = Config(hidden_sizes=(24, 24), batch_size=32, gamma=0.9, bc_weight=bc_weight)
+    bc_weight = 0.4 if critic_input.startswith("behaviour_cloning") else 0.0
+    q_filter = critic_input != "behaviour_cloning_unfiltered"
+    config = Config(
+        hidden_sizes=(24, 24), batch_size=32, gamma=0.9, bc_weight=bc_weight, bc_q_filter=q_filter
+    )
     agent = SAC(5, -np.ones(1), np.ones(1), config, CPU, **index)
     reference, original = copy.deepcopy(agent), copy.deepcopy(agent)
+    reference.config = dataclasses.replace(config, backward="autograd")
     batch = batch_with_base()
     if bc_weight:  # the first 16 rows are demonstrations
         batch = batch._replace(demos=16)
     torch.manual_seed(7)
-    agent.update(batch)
+    losses = agent.update(batch)
     torch.manual_seed(7)
-    autograd_update(reference, batch)
+    reference_losses = reference.update(batch)
+    assert losses.keys() == reference_losses.keys()
+    for key, value in losses.items():
+        torch.testing.assert_close(value, reference_losses[key], **CLOSE, msg=key)
     for part in ("critic", "actor"):
         for (name, p), r in zip(
             getattr(agent, part).named_parameters(),
@@ -134,7 +117,7 @@ def test_update_gradients_match_the_autograd_update(critic_input: str) -> None:
             torch.testing.assert_close(p.grad, r.grad, **CLOSE, msg=f"{part}.{name}")
     torch.testing.assert_close(agent.log_alpha.grad, reference.log_alpha.grad, **CLOSE)
 
-    if bc_weight:  # the Q filter keeps some demonstration rows and drops others
+    if bc_weight and q_filter:  # the Q filter keeps some demonstration rows and drops others
         torch.manual_seed(7)
         assert copy.deepcopy(original).update(batch)["bc_loss"] > 0
         torch.manual_seed(7)
@@ -146,9 +129,62 @@ def test_update_gradients_match_the_autograd_update(critic_input: str) -> None:
 
     if critic_input == "total_action":  # the actions of the actor loss: some totals clip
         torch.manual_seed(7)
-        both = reference.actor.sample(torch.cat([batch.next_obs, batch.obs]))[0]
+        both = original.actor.sample(torch.cat([batch.next_obs, batch.obs]))[0]
         total = batch.obs[:, 2:3] + both[len(batch.obs) :]
         assert 0 < int((total.abs() > 1).sum()) < len(total)
+
+
+def filled_demo_mix(obs_dim: int, n: int = 64) -> DemonstrationMix:
+    """Random online transitions and demonstrations, half of each batch from the latter."""
+    rng = np.random.default_rng(0)
+    online, demos = ReplayBuffer(n, obs_dim, 1, CPU), ReplayBuffer(n, obs_dim, 1, CPU)
+    for buffer in (online, demos):
+        obs = rng.normal(size=(n + 1, obs_dim)).astype(np.float32)
+        for i in range(n):
+            buffer.add(obs[i], rng.uniform(-1, 1, 1), rng.normal(), obs[i + 1], i % 9 == 8)
+    return DemonstrationMix(online, demos, 0.5)
+
+
+def test_either_backward_trains_to_the_same_parameters_and_resumes_the_other() -> None:
+    config = Config(hidden_sizes=(24, 24), batch_size=32, bc_weight=0.4)
+    index = {"critic_obs_index": np.array([0, 1, 3, 4]), "base_index": np.array([2])}
+    agents = {}
+    for backward in ("manual", "autograd"):
+        torch.manual_seed(0)
+        config = dataclasses.replace(config, backward=backward)
+        agents[backward] = SAC(5, -np.ones(1), np.ones(1), config, CPU, **index)
+    buffer = filled_demo_mix(5)
+
+    def train_and_compare(manual: SAC, autograd: SAC, steps: int) -> None:
+        losses = []
+        for agent in (manual, autograd):
+            torch.manual_seed(3)
+            losses.append(agent.train(buffer, steps))
+        assert losses[0]["bc_loss"] > 0  # the demonstration rows' term is in the actor loss
+        for key, value in losses[0].items():
+            torch.testing.assert_close(value, losses[1][key], **CLOSE, msg=key)
+        for part in ("actor", "critic", "critic_target"):
+            for (name, p), q in zip(
+                getattr(manual, part).named_parameters(),
+                getattr(autograd, part).parameters(),
+                strict=True,
+            ):
+                torch.testing.assert_close(p, q, rtol=1e-5, atol=1e-6, msg=f"{part}.{name}")
+        torch.testing.assert_close(manual.log_alpha, autograd.log_alpha, rtol=1e-5, atol=1e-6)
+
+    train_and_compare(agents["manual"], agents["autograd"], 5)
+    # a manual run's checkpointed state resumes under autograd (the same tensors either way)
+    resumed = SAC(5, -np.ones(1), np.ones(1), agents["autograd"].config, CPU, **index)
+    # deep-copied as a saved file would be: loading shares Adam's state tensors otherwise
+    contents = copy.deepcopy(ckpt.checkpoint_contents(agents["manual"], None, {}, None, {}))
+    ckpt.load_agent_state(resumed, contents, ckpt.AGENT_PARTS)
+    train_and_compare(agents["manual"], resumed, 5)
+    assert resumed.updates == agents["manual"].updates == 10
+
+
+def test_an_unknown_backward_is_a_one_line_error() -> None:
+    with pytest.raises(ConfigError, match="backward is 'jax'; choose one of: manual, autograd"):
+        SAC(5, -np.ones(1), np.ones(1), Config(hidden_sizes=(8,), backward="jax"), CPU)
 
 
 def test_fused_adam_steps_like_torch_adam_and_after_reloading() -> None:
@@ -169,11 +205,13 @@ def test_fused_adam_steps_like_torch_adam_and_after_reloading() -> None:
     assert mine.state_dict()["state"][0]["step"] == theirs.state_dict()["state"][0]["step"] == 6
 
 
-def test_bf16_update_gradients_are_the_float32_ones_to_bf16_precision() -> None:
+@pytest.mark.parametrize("backward", ["manual", "autograd"])
+def test_bf16_update_gradients_are_the_float32_ones_to_bf16_precision(backward: str) -> None:
     torch.manual_seed(0)
-    agent = SAC(5, -np.ones(1), np.ones(1), Config(hidden_sizes=(64, 64), batch_size=32), CPU)
+    config = Config(hidden_sizes=(64, 64), batch_size=32, backward=backward)
+    agent = SAC(5, -np.ones(1), np.ones(1), config, CPU)
     bf16 = copy.deepcopy(agent)
-    bf16.config = Config(hidden_sizes=(64, 64), batch_size=32, bf16=True)
+    bf16.config = dataclasses.replace(config, bf16=True)
     batch = batch_with_base()
     for a in (agent, bf16):
         torch.manual_seed(7)

@@ -59,9 +59,19 @@ class Config:
         "faster for 2x2048 networks on CPUs with AMX, not for 2x256",
     )
     fused_adam: bool = _f(True, "use the fused Adam kernels")
+    backward: str = _f(
+        "manual",
+        "gradients of the SAC update: manual (the hand-written backward of core.dense) or "
+        "autograd (torch's, the same maths; benchmarks/sac_speed.py compares their speed)",
+    )
     device: str = _f("auto", "torch device: cpu, cuda, cuda:N or auto (cuda when available)")
     torch_threads: int = _f(0, "torch intra-op threads; 0 keeps torch's default")
     gpayn_demo_transitions: int = _f(10_000, "demonstration transitions prefilled by gpayn")
+    gpayn_pretrain_steps: int = _f(
+        0,
+        "gradient steps of gpayn on its demonstrations alone before the first env step "
+        "(offline pre-training; 0: none, the paper)",
+    )
     demo_batch_share: float = _f(
         0.0,
         "share of each minibatch drawn from gpayn's demonstrations, kept in a buffer of their "
@@ -71,6 +81,11 @@ class Config:
         0.0,
         "weight of the Q-filtered behaviour-cloning term on the demonstration rows of a batch "
         "(needs demo_batch_share > 0; 0: none, the paper)",
+    )
+    bc_q_filter: bool = _f(
+        True,
+        "clone only the demonstration actions the critics value above the actor's (Nair et "
+        "al. 2018's Q filter)",
     )
     hand_frame_obs: bool = _f(
         False,

@@ -13,9 +13,13 @@ import numpy as np
 import torch
 
 from resprect_agent.config import Config
+from resprect_agent.core import sac_autograd
 from resprect_agent.core.adam import FusedAdam
 from resprect_agent.core.buffer import Batch, ReplayBuffer
 from resprect_agent.core.networks import Actor, TwinCritic
+from resprect_agent.errors import ConfigError
+
+BACKWARDS = ("manual", "autograd")  # config.backward: who computes the update's gradients
 
 
 def resolve_device(name: str) -> torch.device:
@@ -78,6 +82,10 @@ class SAC:
         critic_obs_index: np.ndarray | None = None,
         base_index: np.ndarray | None = None,
     ) -> None:
+        if config.backward not in BACKWARDS:
+            raise ConfigError(
+                f"backward is {config.backward!r}; choose one of: {', '.join(BACKWARDS)}"
+            )
         self.config, self.device = config, device
         low = torch.as_tensor(act_low, dtype=torch.float32, device=device)
         high = torch.as_tensor(act_high, dtype=torch.float32, device=device)
@@ -128,12 +136,17 @@ class SAC:
         sample, _, mean = self.actor(x)
         return (mean if deterministic else sample)[0].cpu().numpy()
 
-    @torch.no_grad()
     def update(self, batch: Batch) -> dict[str, torch.Tensor]:
-        """One gradient step of critics, actor and alpha, then polyak-average the targets.
+        """One gradient step of critics, actor and alpha, then polyak-average the targets."""
+        if self.config.backward == "autograd":
+            return sac_autograd.update(self, batch)
+        return self._manual_update(batch)
 
-        The gradients are written by the networks' hand-written backward (core.dense), each
-        equal to what autograd would give for the losses named below (tests/agents check it).
+    @torch.no_grad()
+    def _manual_update(self, batch: Batch) -> dict[str, torch.Tensor]:
+        """``update`` with gradients written by the networks' hand-written backward (core.dense).
+
+        Each equals autograd's for the losses named below (core.sac_autograd; tests/agents).
         """
         dtype, n = self._dtype(), batch.obs.shape[0]
         alpha = self.log_alpha.exp()
@@ -188,17 +201,19 @@ class SAC:
         q_pi: torch.Tensor,
         grad_action: torch.Tensor,
     ) -> torch.Tensor:
-        """The Q-filtered behaviour-cloning term of the actor loss on the batch's demo rows.
+        """The behaviour-cloning term of the actor loss on the batch's demo rows.
 
-        ``bc_weight * mean|Q| * mean((a - a_demo)^2)`` (TD3+BC's scale, Fujimoto & Gu 2021) over
-        the demonstration rows whose action the critics value above the actor's (the Q filter of
-        Nair et al. 2018); its d/d(action) is added to ``grad_action`` in place.
+        ``bc_weight * mean|Q| * mean((a - a_demo)^2)`` (TD3+BC's scale, Fujimoto & Gu 2021); with
+        ``bc_q_filter`` only over the demonstration rows whose action the critics (before this
+        step) value above the actor's (the Q filter of Nair et al. 2018). Its d/d(action) is
+        added to ``grad_action`` in place.
         """
         k = batch.demos
         if not (self.config.bc_weight and k):
             return q_pi.new_zeros(())
-        keep = (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
-        error = (action[:k] - batch.actions[:k]) * keep
+        error = action[:k] - batch.actions[:k]
+        if self.config.bc_q_filter:
+            error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
         weight = self.config.bc_weight * q_pi.abs().mean() / (k * action.shape[1])
         grad_action[:k] += 2.0 * weight * error
         return weight * error.square().sum()

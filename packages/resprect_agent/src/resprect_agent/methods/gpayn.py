@@ -45,7 +45,8 @@ class GPAYNMethod(Method):
         return DemonstrationMix(online, demos, cfg.demo_batch_share)
 
     def before_training(self, trainer: Trainer, ctx: Context) -> None:
-        """Roll out the demonstrations into the trainer's buffer (not counted as env steps)."""
+        """Roll out the demonstrations into the trainer's buffer (not counted as env steps),
+        then train ``gpayn_pretrain_steps`` gradient steps on them alone."""
         policy, env, flatten = demonstration_policy(ctx.config), trainer.env, trainer.flatten
         buffer = trainer.buffer
         add = buffer.add_demonstration if isinstance(buffer, DemonstrationMix) else buffer.add
@@ -59,3 +60,5 @@ class GPAYNMethod(Method):
             if terminated or truncated:
                 obs, _ = env.reset()
                 policy.reset(env)
+        if ctx.config.gpayn_pretrain_steps:
+            trainer.losses = trainer.agent.train(buffer, ctx.config.gpayn_pretrain_steps)

@@ -1,0 +1,75 @@
+"""The SAC update of ``core.sac`` with torch autograd's gradients (``backward = "autograd"``).
+
+The same maths, noise draws, optimiser steps and polyak update as ``SAC.update``'s hand-written
+backward: the reference its gradient tests compare against, and the column it is timed beside.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch
+
+from resprect_agent.core.buffer import Batch
+
+if TYPE_CHECKING:
+    from resprect_agent.core.sac import SAC
+
+
+def update(agent: SAC, batch: Batch) -> dict[str, torch.Tensor]:
+    """One gradient step of critics, actor and alpha by autograd, then polyak the targets."""
+    config, inputs, dtype, n = agent.config, agent.critic_inputs, agent._dtype(), len(batch.obs)
+    alpha = agent.log_alpha.detach().exp()
+    # a' ~ pi(s') and a ~ pi(s) from one draw of the noise, in the manual update's order
+    actions, log_probs, _ = agent.actor.sample(torch.cat([batch.next_obs, batch.obs]), dtype)
+    (next_action, action), (next_log_prob, log_prob) = actions.split(n), log_probs.split(n)
+    with torch.no_grad():
+        next_q, _ = agent.critic_target.q(inputs(batch.next_obs, next_action), dtype)
+        soft_next = next_q.min(0).values - alpha * next_log_prob
+        target = batch.rewards + config.gamma * (1 - batch.terminated) * soft_next
+
+    q, _ = agent.critic.q(inputs(batch.obs, batch.actions), dtype)
+    critic_loss = (q - target).square().mean(1).sum()
+    agent.critic_optimizer.zero_grad()
+    critic_loss.backward()  # the target is constant: only the critics' parameters get one
+    agent.critic_optimizer.step()
+
+    # through the just-updated critics, as the manual update
+    q_pi = agent.critic.q(inputs(batch.obs, action), dtype)[0].min(0).values
+    bc_loss = _behaviour_cloning(agent, batch, action, q.detach().min(0).values, q_pi.detach())
+    actor_loss = (alpha * log_prob - q_pi).mean() + bc_loss
+    entropy_gap = log_prob.detach().mean() + agent.target_entropy
+    alpha_loss = -agent.log_alpha * entropy_gap
+    agent.actor_optimizer.zero_grad()
+    agent.alpha_optimizer.zero_grad()
+    (actor_loss + alpha_loss).backward(inputs=agent._actor_alpha_params)
+    agent.actor_optimizer.step()
+    agent.alpha_optimizer.step()
+
+    with torch.no_grad():
+        torch._foreach_lerp_(agent._polyak_pairs[0], agent._polyak_pairs[1], config.tau)
+    agent.updates += 1
+    losses = {
+        "critic_loss": critic_loss,
+        "actor_loss": actor_loss,
+        "alpha_loss": alpha_loss,
+        "alpha": alpha,
+        "q": q.mean(),
+        "entropy": -log_prob.mean(),
+        "bc_loss": bc_loss,
+    }
+    return {k: v.detach() for k, v in losses.items()}
+
+
+def _behaviour_cloning(
+    agent: SAC, batch: Batch, action: torch.Tensor, q_data: torch.Tensor, q_pi: torch.Tensor
+) -> torch.Tensor:
+    """``SAC._behaviour_cloning``'s Q-filtered term, differentiable in ``action`` only."""
+    k = batch.demos
+    if not (agent.config.bc_weight and k):
+        return q_pi.new_zeros(())
+    error = action[:k] - batch.actions[:k]
+    if agent.config.bc_q_filter:
+        error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
+    squared = error.square()
+    return agent.config.bc_weight * q_pi.abs().mean() * squared.mean()
