@@ -1,4 +1,4 @@
-"""Configs: the paper preset is SPEC section 8; typed overrides; unknown keys fail by name."""
+"""Configs: the paper preset is docs/task.md section 8; typed overrides; unknown keys fail."""
 
 from __future__ import annotations
 

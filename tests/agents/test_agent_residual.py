@@ -1,4 +1,4 @@
-"""Residual mechanics of ``residual`` and ``resprect`` (SPEC section 8), checked by hand."""
+"""Residual mechanics of ``residual`` and ``resprect`` (docs/task.md section 7), checked by hand."""
 
 from __future__ import annotations
 

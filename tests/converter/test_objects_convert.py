@@ -154,7 +154,7 @@ def test_each_mesh_format_converts(suffix: str, tmp_path: Path) -> None:
 
 
 def test_ycb_variant_folder_and_known_mass(tmp_path: Path) -> None:
-    """A `tsdf` variant converts; a known id takes its SPEC mass, an unknown one the density."""
+    """A `tsdf` variant converts; a known id takes its table mass, an unknown one the density."""
     for object_id in ("004_sugar_box", "077_rubiks_cube"):
         textured_box(tmp_path / "ycb" / object_id / "tsdf", (0.06, 0.05, 0.04))
         (tmp_path / "ycb" / object_id / "tsdf" / "model.obj").rename(

@@ -1,4 +1,4 @@
-"""The scripted demonstrations (SPEC 8): the action sequence, then lifts of the built-in proxies."""
+"""The scripted demonstrations (docs/task.md section 7): the actions, then lifts of the proxies."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The 15-D action mapping (SPEC 5) and the yaw/pitch/roll conversions of the cartesian pose."""
+"""The 15-D action mapping (docs/task.md section 4) and the yaw/pitch/roll conversions."""
 
 from __future__ import annotations
 

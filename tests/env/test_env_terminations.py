@@ -1,4 +1,4 @@
-"""Each episode end of ICubGrasp-v0 triggered on purpose, with its reward (SPEC 6)."""
+"""Each episode end of ICubGrasp-v0 triggered on purpose, its reward (docs/task.md section 5)."""
 
 from __future__ import annotations
 

@@ -107,7 +107,7 @@ def test_mjcf_path_resolves_as_a_file_object() -> None:
 
 
 def test_first_resting_pose_is_the_object_standing_as_modelled() -> None:
-    """The bleach bottle first stands upright (SPEC height up), origin at its centre of mass."""
+    """The bleach bottle first stands upright (height along z), origin at its centre of mass."""
     asset = resolve("bleach_cleanser")
     x, y = asset.resting_poses[0][1:3]
     tilt = np.rad2deg(2 * np.arcsin(min(1.0, np.hypot(x, y))))

@@ -16,7 +16,7 @@ from icub_grasp_env.objects import ObjectAsset, resolve
 from icub_grasp_env.objects.procedural import procedural_mesh, procedural_names, procedural_shape
 from icub_grasp_env.objects.proxies import PROXY_NAMES, proxy_mesh, proxy_row
 
-TABLE_TOP = 0.95  # m, as in the env (SPEC 2)
+TABLE_TOP = 0.95  # m, as in the env (docs/task.md section 2)
 TIMESTEP = 0.005
 SETTLE_S, HOLD_S = 1.0, 2.0
 PROCEDURAL_SAMPLE = sorted(np.random.default_rng(0).choice(procedural_names(), 10, replace=False))
@@ -104,7 +104,7 @@ def scan_library(ycb_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Pat
 def test_scan_passes_physical_checks(
     row, scan_library: Path, ycb_dir: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Each converted YCB scan: volume, SPEC mass and size, resting still on a table; textured."""
+    """Each converted YCB scan: volume, table mass and size, resting still on a table; textured."""
     monkeypatch.setenv("ICUB_GRASP_ASSETS", str(scan_library))
     asset = resolve(row.object_id)
     assert asset.source == "scan" and asset.mjcf_path.is_relative_to(scan_library)
@@ -122,7 +122,7 @@ def voxel_volume(mesh: trimesh.Trimesh) -> float:
 
 @pytest.mark.parametrize("name", PROXY_NAMES)
 def test_proxy_passes_physical_checks(name: str) -> None:
-    """Each built-in proxy has its SPEC mass and size and rests still."""
+    """Each built-in proxy has its table mass and size and rests still."""
     asset = resolve(name)
     assert asset.source == "proxy"
     row = proxy_row(name)

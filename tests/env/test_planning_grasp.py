@@ -16,7 +16,7 @@ from icub_grasp_env.planning import (
 from icub_grasp_env.planning.grasp import axis_vector
 from scipy.spatial.transform import Rotation
 
-TABLE = 0.95  # m, table-top height of the scene (SPEC section 2)
+TABLE = 0.95  # m, table-top height of the scene (docs/task.md section 2)
 STANDOFFS = (0.005, 0.015, 0.025)
 
 

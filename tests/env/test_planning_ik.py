@@ -87,7 +87,7 @@ def test_tracks_a_moving_target_in_few_iterations_when_warm_started(arm) -> None
     data = mujoco.MjData(model)
     pos, rot = _site_pose(model, solver, HOME)
     q, iterations = HOME.copy(), []
-    for step in range(100):  # 2 mm and 0.01 rad per step, the SPEC's largest action
+    for step in range(100):  # 2 mm and 0.01 rad per step, the largest action
         pos = pos + np.array([0.002, 0.0, -0.001])
         rot = Rotation.from_rotvec([0.0, 0.0, 0.01]).as_matrix() @ rot
         result = solver.solve(data, pos, rot, q)

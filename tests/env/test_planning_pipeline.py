@@ -14,7 +14,7 @@ from icub_grasp_env.planning import (
 )
 
 TABLE = 0.95
-HALF = np.array([0.024, 0.0465, 0.088])  # sugar-box-like half sizes (SPEC section 3)
+HALF = np.array([0.024, 0.0465, 0.088])  # sugar-box-like half sizes (docs/task.md section 2)
 SCENE = f"""
 <mujoco>
   <visual><quality shadowsize="0"/><map znear="0.01" zfar="5"/></visual>

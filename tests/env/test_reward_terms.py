@@ -1,4 +1,4 @@
-"""Reward terms and termination rules of ICubGrasp-v0 (SPEC 6) on hand-made states."""
+"""Reward terms and termination rules of ICubGrasp-v0 (docs/task.md section 5), hand-made states."""
 
 from __future__ import annotations
 

@@ -1,25 +1,25 @@
-"""spec_tables holds exactly the numbers of SPEC section 2 (written out here independently)."""
+"""spec_tables holds exactly the numbers of docs/task.md section 1 (written out here anew)."""
 
 from __future__ import annotations
 
 import pytest
 from icub_grasp_env.robot import spec_tables as st
 
-SPEC_OFFSETS = {
+EXPECTED_OFFSETS = {
     "thumb": (0.0211, 0.026, 0.022),
     "index": (0.0148, 0.0259, 0.022),
     "middle": (0.0153, 0.0258, 0.024),
     "ring": (0.0148, 0.0259, 0.022),
     "little": (0.0148, 0.0219, 0.019),
 }
-SPEC_FIRST_JOINT_RANGE = {
+EXPECTED_FIRST_JOINT_RANGE = {
     "thumb": (0.0, 1.5708),
     "index": (0.0, 0.349),
     "middle": (0.0, 0.0),
     "ring": (-0.349, 0.0),
     "little": (-0.349, 0.0),
 }
-SPEC_MOTORS = {
+EXPECTED_MOTORS = {
     "r_hand_finger": (1.047, {"index_0": 1, "ring_0": -1, "little_0": -1}),
     "r_thumb_oppose": (1.5708, {"thumb_0": 1}),
     "r_thumb_proximal": (1.5708, {"thumb_1": 1}),
@@ -38,20 +38,20 @@ def test_fingertip_order_and_offset():
     assert (st.FINGERTIP_FRICTION, st.FINGERTIP_CONDIM, st.PHALANX_FRICTION) == (3.5, 4, 1.0)
 
 
-@pytest.mark.parametrize("finger", list(SPEC_OFFSETS))
+@pytest.mark.parametrize("finger", list(EXPECTED_OFFSETS))
 def test_hand_joints_match_spec(finger):
     joints = [j for j in st.HAND_JOINTS if j.finger == finger]
     assert [j.name for j in joints] == [f"{finger}_{i}" for i in range(4)]
-    assert tuple(j.offset for j in joints) == (*SPEC_OFFSETS[finger], 0.0168)
-    assert (joints[0].lower, joints[0].upper) == SPEC_FIRST_JOINT_RANGE[finger]
+    assert tuple(j.offset for j in joints) == (*EXPECTED_OFFSETS[finger], 0.0168)
+    assert (joints[0].lower, joints[0].upper) == EXPECTED_FIRST_JOINT_RANGE[finger]
     assert all((j.lower, j.upper) == (0.0, 1.5708) for j in joints[1:])
     assert joints[0].locked == (finger == "middle")
 
 
 def test_hand_motors_match_spec():
-    assert [m.name for m in st.HAND_MOTORS] == list(SPEC_MOTORS)
+    assert [m.name for m in st.HAND_MOTORS] == list(EXPECTED_MOTORS)
     for motor in st.HAND_MOTORS:
-        upper, coupling = SPEC_MOTORS[motor.name]
+        upper, coupling = EXPECTED_MOTORS[motor.name]
         assert (motor.lower, motor.upper) == (0.0, upper)
         assert dict(motor.coupling) == coupling
         assert 20.0 <= motor.kp <= 25.0

@@ -5,7 +5,7 @@ under 3 mm (the former fit on the paper's ~100 points moved it by more on 4-5 of
 of three of the four proxies, by up to 13 mm).
 
 Checked on the four proxies a superquadric represents. Not on the mustard bottle, the bleach
-cleanser or the power drill: the SPEC cost's best superquadric is off their box centre even on
+cleanser or the power drill: the fit cost's best superquadric is off their box centre even on
 their full surface (19-23, 27-28 and 7-25 mm), and on the head camera's view it is 20, 28 and 13 mm
 (median, seeds 1000-1039; 0, 0 and 30 % of resets within 1 cm).
 """

@@ -14,10 +14,8 @@ __all__ = ["IcubGraspError", "register_envs"]
 
 def register_envs() -> None:
     """Register the env ids with Gymnasium (called on import and by the entry point)."""
-    try:
-        from icub_grasp_env.registration import register_all
-    except ImportError:  # the env layer is not built yet
-        return
+    from icub_grasp_env.registration import register_all
+
     register_all()
 
 

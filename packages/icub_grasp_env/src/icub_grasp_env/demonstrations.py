@@ -1,4 +1,5 @@
-"""The scripted demonstrations of SPEC 8: approach along the grasp line, close the hand, lift.
+"""The scripted demonstrations (docs/task.md section 7): approach along the grasp line, close the
+hand, lift.
 
 Open-loop but expressed as env actions (15-D in [-1, 1]), so agents can store them in replay
 buffers like any policy's actions:

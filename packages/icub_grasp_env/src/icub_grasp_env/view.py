@@ -39,12 +39,12 @@ def render_initial_posture(camera: str, width: int, height: int) -> np.ndarray:
 
 def _write_png(image: np.ndarray, path: Path) -> None:
     """Write `image` to `path` through a temporary file in the same folder (atomic)."""
+    from asset_convert.atomic import atomic_file
     from PIL import Image
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    Image.fromarray(image).save(tmp, format="PNG")
-    os.replace(tmp, path)
+    with atomic_file(path) as stream:
+        Image.fromarray(image).save(stream, format="PNG")
 
 
 def _open_viewer() -> None:

@@ -22,7 +22,9 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from resprect_agent.core.metrics import COLUMNS, write_atomic
+from asset_convert.atomic import write_bytes
+
+from resprect_agent.core.metrics import COLUMNS
 from resprect_agent.errors import ResprectError, RunFolderError
 
 METRICS = tuple(c for c in COLUMNS if c not in ("timesteps", "wall_time"))
@@ -138,7 +140,7 @@ def plot(groups: list[Group], metric: str, out: Path) -> None:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
-    write_atomic(out, buf.getvalue())
+    write_bytes(out, buf.getvalue())
 
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):

@@ -18,6 +18,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
+from asset_convert.atomic import write_bytes
 
 from resprect_agent.config import PRESETS, Config, from_dict, load_config, to_dict, with_values
 from resprect_agent.core.checkpoint import (
@@ -32,7 +33,7 @@ from resprect_agent.core.checkpoint import (
 from resprect_agent.core.evaluate import evaluate
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.loop import Trainer, run_training
-from resprect_agent.core.metrics import MetricsLog, write_atomic
+from resprect_agent.core.metrics import MetricsLog
 from resprect_agent.core.sac import resolve_device
 from resprect_agent.env_factory import FEATURES, EnvSpec, make_env
 from resprect_agent.errors import ConfigError, ResprectError
@@ -143,7 +144,7 @@ def train(args: argparse.Namespace) -> Path:
     if args.overwrite and out.is_dir():
         shutil.rmtree(out)
     out.mkdir(parents=True, exist_ok=True)
-    write_atomic(
+    write_bytes(
         out / "config.json",
         json.dumps(
             {"method": method.name, "seed": args.seed, "env": spec.to_dict(), **to_dict(config)},

@@ -18,19 +18,14 @@ SUBCOMMANDS = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with one sub-parser per available sub-command."""
+    """The top-level parser with one sub-parser per sub-command."""
     parser = argparse.ArgumentParser(
         prog="asset-convert",
         description="Convert URDF robots and YCB / MSO / mesh objects into MuJoCo MJCF.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, module_name in SUBCOMMANDS.items():
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name and exc.name.startswith("asset_convert"):
-                continue  # sub-command not built in this version
-            raise
+        module = importlib.import_module(module_name)
         doc = (module.__doc__ or "").strip().splitlines()[0] if module.__doc__ else name
         sp = sub.add_parser(name, help=doc, description=module.__doc__)
         module.add_arguments(sp)

@@ -1,4 +1,4 @@
-"""The 15-D action of ICubGrasp-v0: a cartesian target increment and hand motor targets (SPEC 5)."""
+"""The 15-D action of ICubGrasp-v0 (docs/task.md section 4): cartesian and hand motor targets."""
 
 from __future__ import annotations
 

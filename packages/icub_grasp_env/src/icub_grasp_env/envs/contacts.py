@@ -1,4 +1,4 @@
-"""Binary fingertip touch of the object (SPEC 2), from MuJoCo's contact list and precomputed ids."""
+"""Binary fingertip touch of the object (docs/task.md section 1), from MuJoCo's contact list."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Observation spaces of ICubGrasp-v0 and the head-camera frame history of pixel mode (SPEC 5)."""
+"""Observation spaces of ICubGrasp-v0 (docs/task.md section 4), the pixel mode's frame history."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Random object placement on the table: a resting pose, a uniform yaw, a uniform x, y (SPEC 3)."""
+"""Random object placement: a resting pose, uniform yaw, uniform x, y (docs/task.md section 2)."""
 
 from __future__ import annotations
 

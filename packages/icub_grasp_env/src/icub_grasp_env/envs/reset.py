@@ -1,7 +1,7 @@
-"""The episode start of SPEC 4: place and settle the object, plan a grasp from the head camera,
-bring the hand by IK to 10 cm, then 5 cm, before the grasp. When the arm cannot take a grasp (no
-IK solution, or the hand touches the object), the planner's next candidate is tried, each from a
-few IK start postures; the placement is resampled only when none works."""
+"""The episode start (docs/task.md section 3): place and settle the object, plan a grasp from the
+head camera, bring the hand by IK to 10 cm, then 5 cm, before the grasp. When the arm cannot take
+a grasp (no IK solution, or the hand touches the object), the planner's next candidate is tried,
+each from a few IK start postures; the placement is resampled only when none works."""
 
 from __future__ import annotations
 

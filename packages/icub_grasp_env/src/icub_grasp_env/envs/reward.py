@@ -1,4 +1,4 @@
-"""The reward of ICubGrasp-v0 (SPEC 6) as pure functions of the task state, each testable."""
+"""The reward of ICubGrasp-v0 (docs/task.md section 5) as pure functions of the task state."""
 
 from __future__ import annotations
 

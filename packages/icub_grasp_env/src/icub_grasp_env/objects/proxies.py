@@ -1,4 +1,5 @@
-"""Shape proxies of the seven paper objects with the SPEC dimensions and masses."""
+"""Shape proxies of the seven paper objects with the paper's dimensions and masses
+(docs/task.md section 2)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from asset_convert.objects.ycb_table import BY_SHORT_NAME, YcbObject
 
 from icub_grasp_env.objects import shapes
 
-# short name -> mesh of the SPEC dimensions (x footprint, y depth, z height)
+# short name -> mesh of the paper's dimensions (x footprint, y depth, z height)
 BUILDERS: dict[str, Callable[[float, float, float], trimesh.Trimesh]] = {
     "sugar_box": lambda x, y, z: shapes.rounded_box(x, y, z, radius=0.003),
     "tomato_soup_can": lambda x, y, z: shapes.cylinder(x, y, z),
@@ -24,10 +25,10 @@ PROXY_NAMES: tuple[str, ...] = tuple(BUILDERS)
 
 
 def proxy_row(name: str) -> YcbObject:
-    """The SPEC row behind proxy `name` (a short name)."""
+    """The YCB table row behind proxy `name` (a short name)."""
     return BY_SHORT_NAME[name]
 
 
 def proxy_mesh(name: str) -> trimesh.Trimesh:
-    """The proxy mesh of paper object `name` at its SPEC dimensions."""
+    """The proxy mesh of paper object `name` at its table dimensions."""
     return BUILDERS[name](*proxy_row(name).dimensions)

@@ -1,7 +1,8 @@
-"""Grasp poses of the hand frame on a superquadric (after Vezzani et al. 2017; SPEC section 4).
+"""Grasp poses of the hand frame on a superquadric (docs/task.md section 3).
 
-World frame conventions (SPEC section 2): the robot stands at the origin facing -x, z up, so its
-right side is towards +y; objects lie on a table in front of it (x < 0).
+After Vezzani et al. 2017. World frame conventions (docs/task.md section 2): the robot stands at
+the origin facing -x, z up, so its right side is towards +y; objects lie on a table in front of it
+(x < 0).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Damped least-squares inverse kinematics of a site on the MuJoCo Jacobian (SPEC section 5)."""
+"""Damped least-squares IK of a site on the MuJoCo Jacobian (docs/task.md section 4)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The superquadric shape model of the grasp planner (Vezzani et al. 2017; SPEC section 4)."""
+"""The superquadric shape model of the grasp planner (docs/task.md section 3)."""
 
 from __future__ import annotations
 
@@ -88,7 +88,7 @@ class Superquadric:
     def from_euler_zyz(
         cls, sizes: np.ndarray, e1: float, e2: float, center: np.ndarray, angles: np.ndarray
     ) -> Superquadric:
-        """Build from intrinsic ZYZ Euler angles (radians), the parameters of SPEC section 4."""
+        """Build from intrinsic ZYZ Euler angles (radians), the parameters of the fit."""
         return cls(sizes, e1, e2, center, zyz_to_matrix(np.asarray(angles, dtype=float)))
 
     @property
@@ -98,7 +98,7 @@ class Superquadric:
 
     @property
     def params(self) -> np.ndarray:
-        """The SPEC parameter vector [l1, l2, l3, e1, e2, centre (3), ZYZ angles (3)]."""
+        """The fit's parameter vector [l1, l2, l3, e1, e2, centre (3), ZYZ angles (3)]."""
         return np.concatenate([self.sizes, [self.e1, self.e2], self.center, self.euler_zyz])
 
     def to_local(self, points: np.ndarray) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Superquadric fit to an object point cloud: bounded least squares on the SPEC cost (section 4)."""
+"""Superquadric fit to an object point cloud: bounded least squares (docs/task.md section 3)."""
 
 from __future__ import annotations
 
@@ -26,9 +26,9 @@ SIZE_ALLOWANCE = 0.002  # m, noise allowance of a half size over the cloud's hal
 
 
 class SuperquadricResiduals:
-    """SPEC residuals sqrt(l1 l2 l3) (F^e1 - 1) of a point cloud, and their analytic Jacobian.
+    """The residuals sqrt(l1 l2 l3) (F^e1 - 1) of a point cloud, and their analytic Jacobian.
 
-    The squared residuals sum to N times the SPEC cost. The optimiser vector is
+    The squared residuals sum to N times the fit's cost. The optimiser vector is
     x = [l1, l2, l3, e1, e2, centre (3), w (3)] with orientation R = exp([w]x) R0: a rotation
     vector around the initial axes R0, because ZYZ angles are singular at the upright pose most
     resting objects take. The terms of the last x are kept for the Jacobian call that follows.
@@ -119,7 +119,7 @@ def _bounds(
     MAX_SIZE), exponents in EXPONENT_BOUNDS, the centre within the cloud's box grown by `extent`.
 
     The upper size bounds keep a partial view from growing into the side the camera cannot see:
-    with noise, the SPEC cost falls as an unseen half size grows (residuals scale as noise / size,
+    with noise, the cost falls as an unseen half size grows (residuals scale as noise / size,
     the volume factor only as sqrt(size)), and it has no term for surface where no point was seen.
     """
     size_max = np.clip(half_extents + SIZE_ALLOWANCE, 2 * MIN_SIZE, MAX_SIZE)
@@ -169,7 +169,7 @@ def fit_superquadric(
 ) -> Superquadric:
     """Fit a superquadric to an object point cloud (N, 3), world frame, metres.
 
-    Minimises (l1 l2 l3 / N) sum (F(p)^e1 - 1)^2 (SPEC section 4) by bounded least squares
+    Minimises (l1 l2 l3 / N) sum (F(p)^e1 - 1)^2 (docs/task.md section 3) by bounded least squares
     (scipy "trf", analytic Jacobian) on at most `max_points` randomly chosen points. It starts
     from the barycentre and the half extents (of up to 5000 points) along four frames: each
     principal axis as the local z axis (the e1 axis, e.g. a cylinder's axis), and world z; each

@@ -1,4 +1,4 @@
-"""Putting a compiled robot model into its initial posture (SPEC section 2)."""
+"""Putting a compiled robot model into its initial posture (docs/task.md section 1)."""
 
 from __future__ import annotations
 

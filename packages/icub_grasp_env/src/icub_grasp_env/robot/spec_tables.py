@@ -1,4 +1,4 @@
-"""The robot tables of SPEC section 2 as data: hand joints, hand motors, arm joints, postures."""
+"""The robot and scene tables of docs/task.md sections 1-2 as data: hand, arm, postures, table."""
 
 from __future__ import annotations
 
@@ -62,7 +62,7 @@ HAND_JOINTS: tuple[HandJoint, ...] = (
     *_finger("ring", (-0.349, 0.0), (0.0148, 0.0259, 0.022)),
     *_finger("little", (-0.349, 0.0), (0.0148, 0.0219, 0.019)),
 )
-"""The 20 hand hinges, SPEC section 2 (middle_0 locked at 0)."""
+"""The 20 hand hinges, docs/task.md section 1 (middle_0 locked at 0)."""
 
 _PINKY = tuple((f"{f}_{i}", 0.5) for f in ("ring", "little") for i in (1, 2, 3))
 
@@ -79,7 +79,7 @@ HAND_MOTORS: tuple[HandMotor, ...] = (
     HandMotor("r_middle_distal", 0.0, 2.966, (("middle_2", 1.0), ("middle_3", 1.0)), 20.0),
     HandMotor("r_pinky", 0.0, 4.36, _PINKY, 25.0),
 )
-"""The 9 hand motors with ctrl ranges (rad) and couplings, SPEC section 2."""
+"""The 9 hand motors with ctrl ranges (rad) and couplings, docs/task.md section 1."""
 
 TORSO_JOINTS: tuple[str, ...] = ("torso_pitch", "torso_roll", "torso_yaw")
 RIGHT_ARM_JOINTS: tuple[str, ...] = (
@@ -143,7 +143,7 @@ INITIAL_HAND_MOTORS: dict[str, float] = {
     "r_middle_distal": 0.01,
     "r_pinky": 0.3,
 }
-"""Initial hand motor targets: fingers open (0.01), thumb opposed (1.5708), pinky 0.3 (SPEC)."""
+"""Initial hand motor targets: fingers open (0.01), thumb opposed (1.5708), pinky 0.3."""
 
 INITIAL_BODY_POSTURE: dict[str, float] = {
     "torso_pitch": 0.279,

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import os
 import random
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import torch
+from asset_convert.atomic import atomic_file
 
 from resprect_agent.core.buffer import ReplayBuffer
 from resprect_agent.core.sac import SAC
@@ -104,16 +103,8 @@ def save_checkpoint(path: Path, contents: dict[str, Any]) -> None:
     """Write a temporary file in the same folder, then rename: never a partial file at ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            torch.save(contents, f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(path, fsync=True) as f:  # `.last.pt.<hex>.tmp`: train.py's stale glob
+        torch.save(contents, f)
 
 
 LAST = Path("checkpoints") / "last.pt"  # a run folder's checkpoint

@@ -5,10 +5,10 @@ from __future__ import annotations
 import csv
 import io
 import math
-import os
 from pathlib import Path
 from typing import Any
 
+from asset_convert.atomic import write_bytes
 from icub_grasp_env.envs.termination import TERMINATIONS
 
 from resprect_agent.core.evaluate import TERMINATED, TIME_LIMIT, EvalResult
@@ -25,13 +25,6 @@ ENDS = (*TERMINATIONS, TIME_LIMIT, TERMINATED)
 END_COLUMNS = tuple(f"end_{end}" for end in ENDS)
 """metrics.csv columns after COLUMNS: the share of the evaluation episodes that ended each way
 (ICubGrasp-v0's terminations, the step limit, another env's unnamed termination)."""
-
-
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to a temporary sibling, then rename it onto ``path``."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
 
 
 class MetricsLog:
@@ -85,7 +78,7 @@ class MetricsLog:
         out = csv.DictWriter(buf, fieldnames=COLUMNS + END_COLUMNS)
         out.writeheader()
         out.writerows(self.rows)
-        write_atomic(self.csv_path, buf.getvalue().encode())
+        write_bytes(self.csv_path, buf.getvalue().encode())
         self._plot()
 
     def ends(self, step: int, group: str, shares: dict[str, float]) -> None:
@@ -114,7 +107,7 @@ class MetricsLog:
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=100)
         plt.close(fig)
-        write_atomic(self.out_dir / "success_rate.png", buf.getvalue())
+        write_bytes(self.out_dir / "success_rate.png", buf.getvalue())
 
     def close(self) -> None:
         """Flush and close the TensorBoard writer."""

@@ -11,11 +11,11 @@ import argparse
 import math
 import os
 import re
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
 import torch
+from asset_convert.atomic import atomic_file
 
 from resprect_agent.errors import CheckpointError
 from resprect_agent.features.vit import VIT_SHAPES, VisionTransformer, ViTShape
@@ -129,14 +129,8 @@ def save_mvp_checkpoint(model: VisionTransformer, path: str | os.PathLike[str]) 
     """Write `model` in MVP's layout {"model": state_dict}, atomically (temp file, then rename)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as stream:
-            torch.save({"model": model.state_dict()}, stream)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_file(path) as stream:
+        torch.save({"model": model.state_dict()}, stream)
     return path
 
 

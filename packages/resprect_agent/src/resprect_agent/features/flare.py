@@ -1,4 +1,4 @@
-"""Flare (SPEC section 7): features of frames t-2, t-1, t and their differences, per env.
+"""Flare (docs/task.md section 6): features of frames t-2, t-1, t and their differences, per env.
 
 flare(t) = [f(t-2), d(t-1), f(t-1), d(t), f(t)] with d(t) = f(t-1) - f(t). At the first frame of
 an episode the missing past frames are that frame itself, which gives [f, 0, f, 0, f]. Each env

@@ -1,4 +1,4 @@
-"""The methods of SPEC section 8 by name: how each differs from plain SAC."""
+"""The methods of docs/task.md section 7 by name: how each differs from plain SAC."""
 
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
 """``resprect``: residual actor; critics on (state without base action, clip(base + residual)),
-warm-started from the base's critics, target critics and critic optimiser (SPEC section 8)."""
+warm-started from the base's critics, target critics and critic optimiser (docs/task.md
+section 7)."""
 
 from __future__ import annotations
 

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from filelock import FileLock
 
+from asset_convert.atomic import replace_folder, write_text
 from asset_convert.errors import AssetConvertError
-from asset_convert.objects.atomic import replace_folder, write_text
 
 MANIFEST_NAME = "manifest.json"
 LOCK_NAME = ".manifest.lock"

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from asset_convert.objects.atomic import write_text
+from asset_convert.atomic import write_text
 from asset_convert.objects.inertia import MassProperties
 
-CONTACT = {"condim": "6", "friction": "0.5"}  # authors' object contacts (SPEC 3)
+CONTACT = {"condim": "6", "friction": "0.5"}  # authors' object contacts (docs/task.md section 2)
 
 
 def _vec(values: np.ndarray) -> str:

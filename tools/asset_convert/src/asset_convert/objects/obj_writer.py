@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import io
-import os
-import uuid
 from pathlib import Path
 
 import numpy as np
+
+from asset_convert.atomic import write_text
 
 
 def write_obj(
@@ -22,6 +22,4 @@ def write_obj(
         np.savetxt(out, idx, fmt="f %d/%d %d/%d %d/%d")
     else:
         np.savetxt(out, faces + 1, fmt="f %d %d %d")
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    tmp.write_text(out.getvalue(), encoding="ascii")
-    os.replace(tmp, path)
+    write_text(path, out.getvalue(), encoding="ascii")

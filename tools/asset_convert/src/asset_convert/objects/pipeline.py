@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from asset_convert.atomic import temp_folder
 from asset_convert.errors import AssetConvertError
-from asset_convert.objects.atomic import temp_folder
 from asset_convert.objects.decompose import decompose
 from asset_convert.objects.inertia import MassProperties, mass_properties
 from asset_convert.objects.manifest import commit

@@ -5,7 +5,7 @@ from __future__ import annotations
 from importlib.metadata import version
 from pathlib import Path
 
-from asset_convert.objects.atomic import write_text
+from asset_convert.atomic import write_text
 
 TOOLS = ("trimesh", "coacd", "mujoco")
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-TIMESTEP = 0.005  # the env's physics step (SPEC 2)
+TIMESTEP = 0.005  # the env's physics step (docs/task.md section 1)
 SETTLE_S = 1.0  # let the drop and bounce die out
 HOLD_S = 2.0  # then measure motion over this long
 DROP_GAP = 0.002  # m between the lowest point and the table at release

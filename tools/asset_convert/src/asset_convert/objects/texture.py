@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import os
-import uuid
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import trimesh
 from PIL import Image
+
+from asset_convert.atomic import atomic_file
 
 
 @dataclass(frozen=True)
@@ -36,6 +36,5 @@ def surface_of(mesh: trimesh.Trimesh, rgba: tuple[float, float, float, float]) -
 def write_png(image: Image.Image, path: Path) -> None:
     """Save `image` as an RGB(A) PNG at `path` (atomically)."""
     mode = "RGBA" if image.mode in ("RGBA", "LA", "P") else "RGB"
-    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex}.tmp")
-    image.convert(mode).save(tmp, format="PNG")
-    os.replace(tmp, path)
+    with atomic_file(path) as stream:
+        image.convert(mode).save(stream, format="PNG")

@@ -42,7 +42,7 @@ def object_dirs(src: Path) -> list[Path]:
 
 
 def prepare(object_dir: Path) -> PreparedObject:
-    """Load one YCB object: textured scan, mass from the SPEC table where the id is known."""
+    """Load one YCB object: textured scan, mass from `ycb_table` where the id is known."""
     path = mesh_file(object_dir)
     known = lookup(object_dir.name)
     return PreparedObject(

@@ -1,4 +1,5 @@
-"""The paper's YCB-Video objects: mass (kg), resting footprint x depth x height (m); SPEC 3."""
+"""The paper's YCB-Video objects: mass (kg), resting footprint x depth x height (m);
+docs/task.md section 2."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ def short_name(object_id: str) -> str:
 
 @dataclass(frozen=True)
 class YcbObject:
-    """One row of the SPEC table: the full id, its mass and its resting dimensions."""
+    """One row of the table: the full id, its mass and its resting dimensions."""
 
     object_id: str
     mass: float
@@ -40,5 +41,5 @@ BY_SHORT_NAME = {obj.short_name: obj for obj in YCB_VIDEO}
 
 
 def lookup(name_or_id: str) -> YcbObject | None:
-    """The SPEC row for a full id or a short name, or None when it is not a paper object."""
+    """The row for a full id or a short name, or None when it is not a paper object."""
     return BY_ID.get(name_or_id) or BY_SHORT_NAME.get(short_name(name_or_id))
