@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 import torch
 from agent_envs import TINY
-from resprect_agent.core.buffer import ReplayBuffer
+from resprect_agent.config import Config
+from resprect_agent.core.buffer import Batch, ReplayBuffer
 from resprect_agent.core.checkpoint import load_checkpoint
 from resprect_agent.core.demo_mix import DemonstrationMix
+from resprect_agent.core.sac import SAC
 from resprect_agent.errors import ConfigError
 from resprect_agent.train import main
 
@@ -78,11 +80,27 @@ def test_gpayn_checkpoints_its_demonstrations_apart(tmp_path) -> None:
     assert len(buffer["demos"]["positions"]) == 60 and len(buffer["online"]["positions"]) == 80
 
 
-def test_gpayn_pretrains_on_its_demonstrations_before_the_first_env_step(tmp_path) -> None:
-    """TINY trains 2 gradient steps every 5 env steps: 40 env steps add 16 to the 25 offline."""
+def test_clone_fits_the_actor_to_the_batch_actions_and_leaves_the_critics() -> None:
+    torch.manual_seed(0)
+    agent = SAC(4, -np.ones(2), np.ones(2), Config(hidden_sizes=(32, 32)), CPU)
+    obs = torch.randn(64, 4)
+    batch = Batch(obs, torch.tanh(obs[:, :2] * 2), torch.zeros(64), obs, torch.zeros(64))
+    critic = [p.clone() for p in agent.critic.parameters()]
+    first = float(agent.clone(batch))
+    for _ in range(300):
+        last = float(agent.clone(batch))
+    assert last < 0.1 * first
+    for before, after in zip(critic, agent.critic.parameters(), strict=True):
+        torch.testing.assert_close(before, after)
+
+
+def test_gpayn_pretrains_its_actor_before_the_first_env_step(tmp_path) -> None:
+    """Cloning steps are not SAC updates: TINY's 2 gradient steps every 5 env steps remain."""
     pytest.importorskip("icub_grasp_env")
     args = ["--method", "gpayn", "--obj", "mustard_bottle", "--out", str(tmp_path), *TINY]
     small = ["--max-episode-steps", "40", "--set", "gpayn_demo_transitions=60"]
     pretrain = ["--set", "gpayn_pretrain_steps=25", "--total-timesteps", "40"]
     assert main([*args, *small, *pretrain, "--set", "eval_every=40"]) == 0
-    assert load_checkpoint(tmp_path / "checkpoints" / "last.pt")["updates"] == 25 + 16
+    contents = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
+    assert contents["updates"] == 16
+    assert contents["actor_optimizer"]["state"][0]["step"] == 25 + 16

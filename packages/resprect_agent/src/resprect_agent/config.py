@@ -1,4 +1,4 @@
-"""Typed training configs: defaults = the paper's table (SPEC section 8), presets, files, overrides.
+"""Typed training configs: the paper's table as defaults (docs/task.md section 8), presets.
 
 A config is a frozen dataclass; presets, files (TOML or JSON, flat ``key = value``) and ``--set
 key=value`` overrides each produce a new copy, and an unknown key fails at load time naming it.
@@ -69,8 +69,8 @@ class Config:
     gpayn_demo_transitions: int = _f(10_000, "demonstration transitions prefilled by gpayn")
     gpayn_pretrain_steps: int = _f(
         0,
-        "gradient steps of gpayn on its demonstrations alone before the first env step "
-        "(offline pre-training; 0: none, the paper)",
+        "behaviour-cloning steps of gpayn's actor on its demonstrations before the first env "
+        "step (0: none, the paper)",
     )
     demo_batch_share: float = _f(
         0.0,
@@ -79,8 +79,9 @@ class Config:
     )
     bc_weight: float = _f(
         0.0,
-        "weight of the Q-filtered behaviour-cloning term on the demonstration rows of a batch "
-        "(needs demo_batch_share > 0; 0: none, the paper)",
+        "weight of the behaviour-cloning term (the actor's deterministic action against the "
+        "demonstration's) on the demonstration rows of a batch (needs demo_batch_share > 0; 0: "
+        "none, the paper)",
     )
     bc_q_filter: bool = _f(
         True,
@@ -111,8 +112,10 @@ PRESETS: dict[str, Config] = {
         eval_episodes=5,
         checkpoint_every=5_000,
         gpayn_demo_transitions=20_000,
+        gpayn_pretrain_steps=30_000,
         demo_batch_share=0.5,
-        bc_weight=0.4,
+        bc_weight=2.5,
+        bc_q_filter=False,
         demo_close_steps=40,
         hand_frame_obs=True,
         reptile_inner_steps=500,

@@ -1,14 +1,14 @@
-"""The articulated iCub v2.5 right hand built with MjSpec from the SPEC tables.
+"""The articulated iCub v2.5 right hand, built with MjSpec (tables: docs/task.md section 1).
 
 Frames. Every pose below is given in the end-effector frame `r_hand_dh_frame` (x from the wrist
 towards the fingertips, z the palm normal pointing out of the palm, thumb on the -y side); the
 caller says where that frame sits in its palm body. Each finger is a chain of bodies whose hinges
-turn about their local z axis, the next joint `offset` metres along local x (SPEC table): joint 0
+turn about their local z axis, the next joint `offset` metres along local x (`HAND_JOINTS`): joint 0
 (abduction, opposition) turns about the palm normal or the finger direction, the frame then turns
 -90 deg about x so that the flexion joints curl the finger towards +z of the palm.
 
-Couplings. Each motor is a position actuator on a fixed tendon sum_i c_i q_i with the SPEC
-coefficients. Joints of a multi-joint tendon carry a passive stiffness that splits the tendon's
+Couplings. Each motor is a position actuator on a fixed tendon sum_i c_i q_i with the coefficients
+of `HAND_MOTORS`. Joints of a multi-joint tendon carry a passive stiffness that splits the tendon's
 motion equally among them while they move freely; when a proximal phalanx is blocked by an object
 the distal ones keep closing, so the fingers wrap around it. The actuator gain is raised by the
 tendon's stiffness so that an unloaded finger reaches its target exactly (see `_gain`).
@@ -61,8 +61,9 @@ MOTOR_TORQUE = 0.05
 6.5 cm from the proximal joint. Derived, not from a datasheet: the largest of the values tried
 (0.3, 0.15, 0.1, 0.07, 0.05) at which a full-close squeeze of the seven paper objects stayed under
 50 N on the seeds first measured (0.07 gave 62 N on the pudding box, 56 N on the bleach bottle),
-while the scripted grasp still lifts the 1.13 kg bleach bottle. On the flat pudding box the arm
-can add to it: pushing the opposed thumb onto the box, up to 66 N on seeds 900-905."""
+while the scripted grasp still lifts the 1.13 kg bleach bottle. The arm adds to it where it drives
+the opposed thumb onto an object too flat to pinch: peak hand-object forces of 97 N (pudding box)
+and 137 N (power drill) over the 50 scripted grasps of seeds 1000-1049 (grasp_physics.py)."""
 
 PALM_MASS = 0.248
 """Mass (kg) of the r_hand body (the URDF's), given the palm box's inertia (the URDF's is a
@@ -258,7 +259,7 @@ def add_hand(spec: mujoco.MjSpec, palm: mujoco.MjsBody, dh_pos, dh_quat) -> None
 
 
 def hand_spec() -> mujoco.MjSpec:
-    """The hand alone on a fixed palm (dh frame = world, palm facing up) with the SPEC physics."""
+    """The hand alone on a fixed palm (dh frame = world, palm facing up) with the task's physics."""
     spec = mujoco.MjSpec()
     spec.modelname = "icub_right_hand"
     spec.compiler.degree = False

@@ -237,8 +237,9 @@ servos), fingertips sank 9-11 mm into the objects and a scripted grasp pressed t
 with 120-165 N, since the closing position servos and the arm pushed without bound. The elliptic
 cone and the stiffer solref/solimp keep fingertips within about 1 mm of the surface (0.4-1.4 mm at
 most over 50 scripted grasps of each paper object); the motor bounds keep the hand's full-close
-squeeze of a paper object under 50 N (the arm pushing the thumb onto the flat pudding box adds to
-it: up to 66 N) while the scripted grasp still lifts the 1.13 kg bleach bottle. The bounds are
+squeeze of a paper object under 50 N (the arm driving the thumb onto the flat pudding box or the
+power drill adds to it: up to 97 N and 137 N) while the scripted grasp still lifts the 1.13 kg
+bleach bottle. The bounds are
 derived, not read from a datasheet (the URDF's efforts are 50000 placeholders): see `MOTOR_TORQUE`
 in `icub_grasp_env/robot/hand.py` and `ARM_TORQUE_LIMITS` in `icub_grasp_env/robot/spec_tables.py`.
 Measured figures: `python benchmarks/grasp_physics.py`.

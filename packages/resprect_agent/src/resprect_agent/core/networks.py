@@ -94,16 +94,29 @@ class Actor(nn.Module):
         action = torch.addcmul(self.bias, y, self.scale)
         return action, log_prob, ActorTape(trunk, heads, noise, std, y, t)
 
+    def deterministic(self, tape: ActorTape) -> torch.Tensor:
+        """The deterministic action (the squashed mean) of the rows of a ``sample`` tape."""
+        mean = tape.heads.output[:, : self.scale.numel()].float()
+        return torch.tanh(mean) * self.scale + self.bias
+
     def backward(
-        self, tape: ActorTape, grad_action: torch.Tensor, grad_log_prob: torch.Tensor | float
+        self,
+        tape: ActorTape,
+        grad_action: torch.Tensor,
+        grad_log_prob: torch.Tensor | float,
+        grad_deterministic: torch.Tensor | None = None,
     ) -> None:
-        """Write the gradients of a loss with these d/d(action) and d/d(log_prob) into ``.grad``."""
+        """Write the gradients of a loss with these d/d(action), d/d(log_prob) and (optional)
+        d/d(deterministic action) into ``.grad``."""
         y, scale = tape.squashed, self.scale
         one_minus_y2 = 1 - y.square()
         # d/dy of action (scale * y) and of log_prob's -log(scale (1 - y^2) + eps)
         grad_y = grad_action * scale + grad_log_prob * 2 * scale * y / (scale * one_minus_y2 + _EPS)
         grad_u = grad_y * one_minus_y2
         grad_log_std = grad_u * tape.std * tape.noise - grad_log_prob
+        if grad_deterministic is not None:  # tanh(mean) * scale + bias depends on the mean only
+            squashed_mean = torch.tanh(tape.heads.output[:, : scale.numel()].float())
+            grad_u = grad_u + grad_deterministic * scale * (1 - squashed_mean.square())
         grad_raw = grad_log_std * (_LOG_STD_HALF_RANGE * (1 - tape.log_std_tanh.square()))
         h, w = tape.heads.inputs[0], tape.heads.weights[0]
         grad_heads = torch.cat([grad_u, grad_raw], dim=1).to(h.dtype)

@@ -172,8 +172,11 @@ class SAC:
         _, tapes = self.critic.q(self.critic_inputs(batch.obs, action), dtype)
         q_pi, grad_critic_action = self.critic.input_grad_of_min(tapes, -1.0 / n, action.shape[1])
         grad_action = self.critic_inputs.action_grad(batch.obs, action, grad_critic_action)
-        bc_loss = self._behaviour_cloning(batch, action, q.min(0).values, q_pi, grad_action)
-        self.actor.backward(actor_tape.rows(slice(n, None)), grad_action, alpha / n)
+        tape = actor_tape.rows(slice(n, None))
+        bc_loss, grad_deterministic = self._behaviour_cloning(
+            batch, self.actor.deterministic(tape), q.min(0).values, q_pi
+        )
+        self.actor.backward(tape, grad_action, alpha / n, grad_deterministic)
         actor_loss = (alpha * log_prob - q_pi).mean() + bc_loss
         entropy_gap = log_prob.mean() + self.target_entropy
         self.log_alpha.grad = -entropy_gap
@@ -194,29 +197,37 @@ class SAC:
         }
 
     def _behaviour_cloning(
-        self,
-        batch: Batch,
-        action: torch.Tensor,
-        q_data: torch.Tensor,
-        q_pi: torch.Tensor,
-        grad_action: torch.Tensor,
-    ) -> torch.Tensor:
-        """The behaviour-cloning term of the actor loss on the batch's demo rows.
+        self, batch: Batch, deterministic: torch.Tensor, q_data: torch.Tensor, q_pi: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """The behaviour-cloning term of the actor loss and its d/d(deterministic action).
 
-        ``bc_weight * mean|Q| * mean((a - a_demo)^2)`` (TD3+BC's scale, Fujimoto & Gu 2021); with
-        ``bc_q_filter`` only over the demonstration rows whose action the critics (before this
-        step) value above the actor's (the Q filter of Nair et al. 2018). Its d/d(action) is
-        added to ``grad_action`` in place.
+        ``bc_weight * mean|Q| * mean((mu - a_demo)^2)`` over the batch's demonstration rows, mu
+        the actor's deterministic action (TD3+BC's loss and scale, Fujimoto & Gu 2021: cloning
+        the mean leaves the policy's spread to the entropy term); with ``bc_q_filter`` only over
+        the rows whose demonstration action the critics (before this step) value above the
+        actor's (the Q filter of Nair et al. 2018).
         """
         k = batch.demos
         if not (self.config.bc_weight and k):
-            return q_pi.new_zeros(())
-        error = action[:k] - batch.actions[:k]
+            return q_pi.new_zeros(()), None
+        error = deterministic[:k] - batch.actions[:k]
         if self.config.bc_q_filter:
             error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
-        weight = self.config.bc_weight * q_pi.abs().mean() / (k * action.shape[1])
-        grad_action[:k] += 2.0 * weight * error
-        return weight * error.square().sum()
+        weight = self.config.bc_weight * q_pi.abs().mean() / error.numel()
+        grad = torch.zeros_like(deterministic)
+        grad[:k] = 2.0 * weight * error
+        return weight * error.square().sum(), grad
+
+    def clone(self, batch: Batch) -> torch.Tensor:
+        """One behaviour-cloning step of the actor alone (autograd): the mean squared error of
+        its deterministic action to the batch's actions; the critics are left as they are."""
+        with torch.enable_grad():
+            _, _, tape = self.actor.sample(batch.obs, self._dtype())
+            loss = (self.actor.deterministic(tape) - batch.actions).square().mean()
+            self.actor_optimizer.zero_grad()
+            loss.backward(inputs=list(self.actor.parameters()))
+        self.actor_optimizer.step()
+        return loss.detach()
 
     def train(self, buffer: ReplayBuffer, gradient_steps: int) -> dict[str, torch.Tensor]:
         """``gradient_steps`` updates on minibatches of the buffer; the last step's losses."""

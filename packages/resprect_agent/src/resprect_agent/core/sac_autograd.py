@@ -21,7 +21,7 @@ def update(agent: SAC, batch: Batch) -> dict[str, torch.Tensor]:
     config, inputs, dtype, n = agent.config, agent.critic_inputs, agent._dtype(), len(batch.obs)
     alpha = agent.log_alpha.detach().exp()
     # a' ~ pi(s') and a ~ pi(s) from one draw of the noise, in the manual update's order
-    actions, log_probs, _ = agent.actor.sample(torch.cat([batch.next_obs, batch.obs]), dtype)
+    actions, log_probs, tape = agent.actor.sample(torch.cat([batch.next_obs, batch.obs]), dtype)
     (next_action, action), (next_log_prob, log_prob) = actions.split(n), log_probs.split(n)
     with torch.no_grad():
         next_q, _ = agent.critic_target.q(inputs(batch.next_obs, next_action), dtype)
@@ -36,7 +36,10 @@ def update(agent: SAC, batch: Batch) -> dict[str, torch.Tensor]:
 
     # through the just-updated critics, as the manual update
     q_pi = agent.critic.q(inputs(batch.obs, action), dtype)[0].min(0).values
-    bc_loss = _behaviour_cloning(agent, batch, action, q.detach().min(0).values, q_pi.detach())
+    deterministic = agent.actor.deterministic(tape.rows(slice(n, None)))
+    bc_loss = _behaviour_cloning(
+        agent, batch, deterministic, q.detach().min(0).values, q_pi.detach()
+    )
     actor_loss = (alpha * log_prob - q_pi).mean() + bc_loss
     entropy_gap = log_prob.detach().mean() + agent.target_entropy
     alpha_loss = -agent.log_alpha * entropy_gap
@@ -62,13 +65,17 @@ def update(agent: SAC, batch: Batch) -> dict[str, torch.Tensor]:
 
 
 def _behaviour_cloning(
-    agent: SAC, batch: Batch, action: torch.Tensor, q_data: torch.Tensor, q_pi: torch.Tensor
+    agent: SAC,
+    batch: Batch,
+    deterministic: torch.Tensor,
+    q_data: torch.Tensor,
+    q_pi: torch.Tensor,
 ) -> torch.Tensor:
-    """``SAC._behaviour_cloning``'s Q-filtered term, differentiable in ``action`` only."""
+    """``SAC._behaviour_cloning``'s term, differentiable in the deterministic action only."""
     k = batch.demos
     if not (agent.config.bc_weight and k):
         return q_pi.new_zeros(())
-    error = action[:k] - batch.actions[:k]
+    error = deterministic[:k] - batch.actions[:k]
     if agent.config.bc_q_filter:
         error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
     squared = error.square()

@@ -46,7 +46,12 @@ class GPAYNMethod(Method):
 
     def before_training(self, trainer: Trainer, ctx: Context) -> None:
         """Roll out the demonstrations into the trainer's buffer (not counted as env steps),
-        then train ``gpayn_pretrain_steps`` gradient steps on them alone."""
+        then clone them into the actor for ``gpayn_pretrain_steps`` gradient steps.
+
+        Only the actor is pre-trained: SAC's critics trained offline on the demonstrations alone
+        diverged here (mean Q 458 to 1.4e6 after 10k steps on the mustard proxy, against returns
+        near 100), the actor following them out of the data.
+        """
         policy, env, flatten = demonstration_policy(ctx.config), trainer.env, trainer.flatten
         buffer = trainer.buffer
         add = buffer.add_demonstration if isinstance(buffer, DemonstrationMix) else buffer.add
@@ -60,5 +65,5 @@ class GPAYNMethod(Method):
             if terminated or truncated:
                 obs, _ = env.reset()
                 policy.reset(env)
-        if ctx.config.gpayn_pretrain_steps:
-            trainer.losses = trainer.agent.train(buffer, ctx.config.gpayn_pretrain_steps)
+        for _ in range(ctx.config.gpayn_pretrain_steps):
+            trainer.agent.clone(buffer.sample(ctx.config.batch_size))
