@@ -104,3 +104,23 @@ def test_gpayn_pretrains_its_actor_before_the_first_env_step(tmp_path) -> None:
     contents = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
     assert contents["updates"] == 16
     assert contents["actor_optimizer"]["state"][0]["step"] == 25 + 16
+
+
+def test_evaluate_policy_trains_the_critics_alone() -> None:
+    torch.manual_seed(0)
+    agent = SAC(4, -np.ones(2), np.ones(2), Config(hidden_sizes=(32, 32), gamma=0.5), CPU)
+    obs = torch.randn(64, 4)
+    batch = Batch(obs, torch.rand(64, 2) * 2 - 1, torch.ones(64), obs, torch.ones(64))
+    actor = [p.clone() for p in agent.actor.parameters()]
+    target = [p.clone() for p in agent.critic_target.parameters()]
+    alpha = agent.log_alpha.clone()
+    first = float(agent.evaluate_policy(batch))
+    for _ in range(600):
+        last = float(agent.evaluate_policy(batch))
+    assert last < 0.1 * first  # terminal transitions of reward 1: Q -> 1
+    q = agent.critic(torch.cat([batch.obs, batch.actions], 1))
+    assert float((q - 1).abs().mean()) < 0.1
+    for before, after in zip(actor, agent.actor.parameters(), strict=True):
+        torch.testing.assert_close(before, after)
+    assert not torch.equal(target[0], next(agent.critic_target.parameters()))
+    assert torch.equal(alpha, agent.log_alpha)

@@ -229,6 +229,14 @@ class SAC:
         self.actor_optimizer.step()
         return loss.detach()
 
+    def evaluate_policy(self, batch: Batch) -> torch.Tensor:
+        """One TD step of the critics alone on the actor's present policy (autograd), then the
+        polyak update; the actor and alpha stay as they are. Returns the critic loss."""
+        with torch.enable_grad():
+            critic_loss = sac_autograd.critic_step(self, batch)[0]
+        torch._foreach_lerp_(self._polyak_pairs[0], self._polyak_pairs[1], self.config.tau)
+        return critic_loss.detach()
+
     def train(self, buffer: ReplayBuffer, gradient_steps: int) -> dict[str, torch.Tensor]:
         """``gradient_steps`` updates on minibatches of the buffer; the last step's losses."""
         losses: dict[str, torch.Tensor] = {}

@@ -16,11 +16,13 @@ if TYPE_CHECKING:
     from resprect_agent.core.sac import SAC
 
 
-def update(agent: SAC, batch: Batch) -> dict[str, torch.Tensor]:
-    """One gradient step of critics, actor and alpha by autograd, then polyak the targets."""
+def critic_step(agent: SAC, batch: Batch):
+    """The critics' TD step; (critic loss, Q of the batch, a ~ pi(s), its log-prob, the actor tape).
+
+    a' ~ pi(s') and a ~ pi(s) come from one draw of the noise, in the manual update's order.
+    """
     config, inputs, dtype, n = agent.config, agent.critic_inputs, agent._dtype(), len(batch.obs)
     alpha = agent.log_alpha.detach().exp()
-    # a' ~ pi(s') and a ~ pi(s) from one draw of the noise, in the manual update's order
     actions, log_probs, tape = agent.actor.sample(torch.cat([batch.next_obs, batch.obs]), dtype)
     (next_action, action), (next_log_prob, log_prob) = actions.split(n), log_probs.split(n)
     with torch.no_grad():
@@ -33,7 +35,14 @@ def update(agent: SAC, batch: Batch) -> dict[str, torch.Tensor]:
     agent.critic_optimizer.zero_grad()
     critic_loss.backward()  # the target is constant: only the critics' parameters get one
     agent.critic_optimizer.step()
+    return critic_loss, q, action, log_prob, tape
 
+
+def update(agent: SAC, batch: Batch) -> dict[str, torch.Tensor]:
+    """One gradient step of critics, actor and alpha by autograd, then polyak the targets."""
+    config, inputs, dtype, n = agent.config, agent.critic_inputs, agent._dtype(), len(batch.obs)
+    alpha = agent.log_alpha.detach().exp()
+    critic_loss, q, action, log_prob, tape = critic_step(agent, batch)
     # through the just-updated critics, as the manual update
     q_pi = agent.critic.q(inputs(batch.obs, action), dtype)[0].min(0).values
     deterministic = agent.actor.deterministic(tape.rows(slice(n, None)))

@@ -46,11 +46,13 @@ class GPAYNMethod(Method):
 
     def before_training(self, trainer: Trainer, ctx: Context) -> None:
         """Roll out the demonstrations into the trainer's buffer (not counted as env steps),
-        then clone them into the actor for ``gpayn_pretrain_steps`` gradient steps.
+        then clone them into the actor for ``gpayn_pretrain_steps`` gradient steps and train the
+        critics on that cloned policy (the actor fixed) for as many.
 
-        Only the actor is pre-trained: SAC's critics trained offline on the demonstrations alone
-        diverged here (mean Q 458 to 1.4e6 after 10k steps on the mustard proxy, against returns
-        near 100), the actor following them out of the data.
+        SAC trained offline on the demonstrations alone diverged here (mean Q 458 to 1.4e6 after
+        10k steps on the mustard proxy, against returns near 100: the actor follows the critics
+        out of the data); with untrained critics, the first 5k online steps undid the cloned
+        policy (mustard proxy: 7 of 10 evaluation lifts after cloning, 0 of 5 at 5k steps).
         """
         policy, env, flatten = demonstration_policy(ctx.config), trainer.env, trainer.flatten
         buffer = trainer.buffer
@@ -65,5 +67,8 @@ class GPAYNMethod(Method):
             if terminated or truncated:
                 obs, _ = env.reset()
                 policy.reset(env)
-        for _ in range(ctx.config.gpayn_pretrain_steps):
-            trainer.agent.clone(buffer.sample(ctx.config.batch_size))
+        agent, steps, size = trainer.agent, ctx.config.gpayn_pretrain_steps, ctx.config.batch_size
+        for _ in range(steps):
+            agent.clone(buffer.sample(size))
+        for _ in range(steps):
+            agent.evaluate_policy(buffer.sample(size))
