@@ -108,6 +108,23 @@ def test_out_of_reach_target_is_an_ik_failure(env):
     assert steps > 10  # the first steps were within reach
 
 
+def test_with_ik_failure_hold_an_out_of_reach_target_stays_at_the_edge_of_reach():
+    env = ICubGraspEnv(obj="tomato_soup_can", ik_failure="hold")
+    obs, _ = env.reset(seed=4)
+    away = ZERO.copy()
+    away[1:3] = 1.0  # as above: the terminate mode ends this by ik_failure
+    targets = []
+    for _ in range(600):
+        obs, _, terminated, truncated, info = env.step(away)
+        assert not (terminated or truncated) and info["ik_error"] <= 0.03
+        targets.append(env._target[:3].copy())
+    # the target moved while reachable, then stopped: the last 100 steps held it still
+    assert np.linalg.norm(targets[100] - targets[0]) > 0.1
+    np.testing.assert_allclose(targets[-1], targets[-100], atol=0.002)
+    np.testing.assert_allclose(obs["cartesian"][:3], targets[-1], atol=0.03)
+    env.close()
+
+
 def test_step_limit_truncates_with_the_timeout_reward():
     env = ICubGraspEnv(obj="tomato_soup_can", max_episode_steps=3)
     env.reset(seed=0)

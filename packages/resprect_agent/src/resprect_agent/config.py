@@ -94,6 +94,11 @@ class Config:
         "matrix to the observation (hand_frame=True; derived from cartesian and "
         "superquadric_center, no new information); off: the authors' keys (the paper)",
     )
+    ik_failure: str = _f(
+        "terminate",
+        "ICubGrasp envs: what a target out of the arm's reach does: terminate the episode (the "
+        "paper) or hold (the target stays where it was)",
+    )
     demo_close_steps: int = _f(
         500, "env steps over which the scripted demonstrations close the hand (the paper: 500)"
     )
@@ -118,6 +123,7 @@ PRESETS: dict[str, Config] = {
         bc_q_filter=False,
         demo_close_steps=40,
         hand_frame_obs=True,
+        ik_failure="hold",
         reptile_inner_steps=500,
         reptile_meta_iterations=20,
     ),

@@ -24,6 +24,7 @@ class EnvSpec:
     features: str = "none"
     weights: str | None = None
     hand_frame: bool = False  # ICubGrasp envs: the hand-frame observation keys (hand_frame_obs)
+    ik_failure: str = "terminate"  # ICubGrasp envs: "terminate" or "hold" (Config.ik_failure)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values for a checkpoint."""
@@ -49,8 +50,11 @@ def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.
         kwargs["obj"] = names if "," in name else names[0]
     if spec.features != "none":
         kwargs["obs_mode"] = "pixels"
-    if spec.hand_frame and spec.id.startswith("ICubGrasp"):
-        kwargs["hand_frame"] = True
+    if spec.id.startswith("ICubGrasp"):
+        if spec.hand_frame:
+            kwargs["hand_frame"] = True
+        if spec.ik_failure != "terminate":
+            kwargs["ik_failure"] = spec.ik_failure
     if spec.max_episode_steps is not None:
         kwargs["max_episode_steps"] = spec.max_episode_steps
     try:

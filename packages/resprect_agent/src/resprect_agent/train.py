@@ -131,7 +131,7 @@ def train(args: argparse.Namespace) -> Path:
         base = load_checkpoint(args.base) if method.needs_base else None
     spec = EnvSpec(
         args.env, args.obj, args.max_episode_steps, args.features, args.weights,
-        config.hand_frame_obs,
+        config.hand_frame_obs, config.ik_failure,
     )  # fmt: skip
     seed_everything(args.seed)
     if config.torch_threads:

@@ -28,7 +28,7 @@ from icub_grasp_env.envs.pose import cartesian_pose, matrix_to_ypr, ypr_to_quat
 from icub_grasp_env.envs.reset import EpisodeStart, EpisodeStarter
 from icub_grasp_env.envs.reward import approach_axis_distance, step_reward
 from icub_grasp_env.envs.scene import Scene, compose_scene
-from icub_grasp_env.envs.termination import rule_for, tilt_angle, up_in_body
+from icub_grasp_env.envs.termination import IK_FAILURE_MODES, rule_for, tilt_angle, up_in_body
 from icub_grasp_env.envs.viewer import RENDER_SIZE, SceneViewer
 from icub_grasp_env.errors import PlanningError
 from icub_grasp_env.objects import ObjectAsset, resolve
@@ -118,16 +118,19 @@ class ICubGraspEnv(gym.Env):
     Terminated with `info["termination"]`: `"success"` (object 10 cm above its start height),
     `"object_fell"` (below the table top), `"object_moved"` (3 cm below its start height; MSO
     objects also when tilted >= 85 degrees), `"ik_failure"` (the IK solution is more than 3 cm
-    from the target); it is None while the episode runs. Truncated after `max_episode_steps`
-    steps. `info["is_success"]` is given on every step, `info["object"]` names the episode's
-    object.
+    from the target); it is None while the episode runs. With `ik_failure="hold"` an action that
+    would move the target out of reach leaves the target (and the arm) where they were instead,
+    and no episode ends by `"ik_failure"`: a policy cannot end its episode early that way (with
+    the authors' `"terminate"`, SAC learned to, since that end carries no penalty). Truncated
+    after `max_episode_steps` steps. `info["is_success"]` is given on every step,
+    `info["object"]` names the episode's object.
 
     ## Arguments
 
     `obj` (an object name or MJCF path, a list of them, or a set of `object_sets()` such as
     `"ycb_video"` or `"procedural"`: one is drawn per episode), `grasp_planner` (`"superquadrics"`
     or a `GraspPlanner`), `obs_mode` (`"state"`, `"pixels"`), `privileged` (False), `hand_frame`
-    (False),
+    (False), `ik_failure` (`"terminate"`, `"hold"`),
     `max_episode_steps` (2000), `render_mode` (None, `"rgb_array"`, `"human"`), `image_size`
     ((224, 224), pixel observations), `object_x_range`, `object_y_range` (world metres; default
     `OBJECT_AREA`), `max_reset_attempts` (10), `resting_pose` (`"first"`, `"any"`). Through
@@ -170,6 +173,7 @@ class ICubGraspEnv(gym.Env):
         obs_mode: str = "state",
         privileged: bool = False,
         hand_frame: bool = False,
+        ik_failure: str = "terminate",
         max_episode_steps: int = 2000,
         render_mode: str | None = None,
         image_size: tuple[int, int] = (224, 224),
@@ -180,6 +184,8 @@ class ICubGraspEnv(gym.Env):
     ):
         arguments.choice("obs_mode", obs_mode, OBS_MODES)
         arguments.choice("resting_pose", resting_pose, RESTING_POSE_MODES)
+        arguments.choice("ik_failure", ik_failure, IK_FAILURE_MODES)
+        self._holds_target = ik_failure == "hold"
         self.obs_mode, self.render_mode = obs_mode, arguments.render_mode(render_mode)
         self.privileged = arguments.flag("privileged", privileged)
         self.hand_frame = arguments.flag("hand_frame", hand_frame)
@@ -307,8 +313,12 @@ class ICubGraspEnv(gym.Env):
         scaled = self._mapping.scale(action)
         cartesian = scaled[:6]
         if np.count_nonzero(cartesian):  # an unchanged target keeps its solution (and error)
+            reached = self._ik_error
             self._target += cartesian
             self._track_target()
+            if self._holds_target and self._ik_error > self.rule.ik_tolerance:
+                self._target -= cartesian  # out of reach: the target and the arm stay put
+                self._ik_error = reached
         self._ctrl[self._hand] = self._mapping.finger_targets(scaled, self._lengths[self._hand])
         prev_height = self._qpos[self._obj_z]
         mujoco.mj_step(self.model, data, nstep=self.frame_skip)

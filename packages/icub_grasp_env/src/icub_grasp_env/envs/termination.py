@@ -13,6 +13,7 @@ import numpy as np
 
 TERMINATIONS = ("success", "object_fell", "object_moved", "ik_failure")
 IK_TOLERANCE = 0.03  # m: an IK solution farther than this from its target is a failure
+IK_FAILURE_MODES = ("terminate", "hold")  # an out-of-reach target ends the episode, or is refused
 MSO_TILT_LIMIT = float(np.deg2rad(85.0))  # rad: the topple rule of MSO objects
 
 
