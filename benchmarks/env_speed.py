@@ -6,8 +6,11 @@ loops simulate identical states. Each mode runs `--episodes` seeded episodes; en
 alternate `--repeats` times and the fastest run of each counts (the machine is shared). Three
 modes: random actions; small random actions (0.2 x), where the physics is cheap and the Python
 overhead shows; and the scripted demonstration (contact-rich, cartesian target still while the
-hand closes).
+hand closes). The reset time is printed for the superquadric planner and, where VGN's weights are
+found (`--vgn-weights`, $ICUB_GRASP_VGN_WEIGHTS, or ../shared/data/vgn/vgn_conv.pth beside the
+repository), for the VGN planner (its network on the CPU, torch at the process's thread count).
 Run: python benchmarks/env_speed.py [--obj mustard_bottle] [--episodes 3] [--repeats 5]
+[--vgn-weights PATH]
 """
 
 from __future__ import annotations
@@ -27,6 +30,14 @@ from icub_grasp_env.registration import register_all
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 MAX_STEPS = 1000
 
+
+SHARED_VGN_WEIGHTS = os.path.join(
+    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+    "shared",
+    "data",
+    "vgn",
+    "vgn_conv.pth",
+)
 
 MODES = {"random actions": 1.0, "small actions (0.2x)": 0.2, "scripted demonstration": None}
 """Mode name -> the scale of uniform random actions (None: the scripted demonstration)."""
@@ -75,6 +86,16 @@ def _compare(env, seeds: range, scale: float | None, repeats: int) -> tuple[int,
     return sum(len(controls) for controls, _ in recorded), min(env_s), min(raw_s)
 
 
+def _reset_ms(env, resets: int) -> float:
+    """Mean milliseconds of seeded resets 0..resets-1, after one (seed 0) that compiles the scene
+    and warms the renderer up."""
+    env.reset(seed=0)
+    begin = time.perf_counter()
+    for seed in range(resets):
+        env.reset(seed=seed)
+    return (time.perf_counter() - begin) / resets * 1000
+
+
 def main() -> None:
     """Print the figures."""
     parser = argparse.ArgumentParser(description=__doc__)
@@ -82,16 +103,24 @@ def main() -> None:
     parser.add_argument("--resets", type=int, default=10)
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--vgn-weights", default=None, help="VGN's vgn_conv.pth")
     args = parser.parse_args()
 
     register_all()
     env = gym.make("ICubGrasp-v0", obj=args.obj).unwrapped
-    env.reset(seed=0)  # compiles the scene and warms the renderer up
-    begin = time.perf_counter()
-    for seed in range(args.resets):
-        env.reset(seed=seed)
-    reset_s = (time.perf_counter() - begin) / args.resets
-    print(f"object {args.obj}; reset time {reset_s * 1000:.0f} ms (mean of {args.resets} seeds)")
+    reset_ms = _reset_ms(env, args.resets)
+    print(f"object {args.obj}; reset time {reset_ms:.0f} ms (mean of {args.resets} seeds)")
+    weights = args.vgn_weights or os.environ.get("ICUB_GRASP_VGN_WEIGHTS") or SHARED_VGN_WEIGHTS
+    if os.path.isfile(weights):
+        vgn = gym.make("ICubGrasp-v0", obj=args.obj, grasp_planner="vgn", vgn_weights=weights)
+        vgn_ms = _reset_ms(vgn.unwrapped, args.resets)
+        print(
+            f"object {args.obj}; reset time with VGN {vgn_ms:.0f} ms (mean of {args.resets} "
+            "seeds; target < 250 ms)"
+        )
+        vgn.close()
+    else:
+        print(f"reset time with VGN: skipped, no weights at {weights} (--vgn-weights PATH)")
 
     seeds = range(args.episodes)
     for name, scale in MODES.items():

@@ -8,9 +8,12 @@ fraction of the image half-width (at reset, and the max over the episode); the s
 error (mm). The object centre is its centre of mass.
 
 Objects: the seven paper proxies, and the seven converted scans where `--library` holds them
-(`asset-convert ycb <YCB folder> --out DIR`).
+(`asset-convert ycb <YCB folder> --out DIR`). `--planner vgn` starts the episodes from VGN's grasp
+poses (weights: `--vgn-weights PATH`, else $ICUB_GRASP_VGN_WEIGHTS, else
+../shared/data/vgn/vgn_conv.pth beside the repository); a placement where it finds no reachable
+grasp in the env's 10 tries counts as a failed episode ("no start").
 Run: python benchmarks/grasp_physics.py [--seeds 50] [--seed0 0] [--library DIR [--scans-only]]
-[--objects ...]
+[--objects ...] [--planner superquadrics|vgn [--vgn-weights PATH]]
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from icub_grasp_env.demonstrations import DemonstrationPolicy
-from icub_grasp_env.errors import UnknownObjectError
+from icub_grasp_env.errors import PlanningError, UnknownObjectError
 from icub_grasp_env.objects import resolve
 from icub_grasp_env.objects.proxies import PROXY_NAMES
 from icub_grasp_env.registration import register_all
@@ -36,6 +39,13 @@ PAPER_OBJECTS = tuple(PROXY_NAMES)  # the seven paper objects
 ARM_BODIES = ("chest", "r_shoulder_3", "r_forearm", "r_wrist_1")
 MAX_STEPS = 800  # the demonstration lifts by step ~605
 HEAD_IMAGE_ASPECT = 640 / 480
+SHARED_VGN_WEIGHTS = os.path.join(
+    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+    "shared",
+    "data",
+    "vgn",
+    "vgn_conv.pth",
+)
 
 
 class Probe:
@@ -89,9 +99,12 @@ def _has(model, body: str) -> bool:
     return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body) >= 0
 
 
-def episode(env, probe: Probe, seed: int) -> dict[str, float]:
-    """One scripted episode's figures."""
-    obs, _ = env.reset(seed=seed)
+def episode(env, probe: Probe, seed: int) -> dict[str, float] | None:
+    """One scripted episode's figures; None when the planner gave no reachable grasp."""
+    try:
+        obs, _ = env.reset(seed=seed)
+    except PlanningError:
+        return None
     task, data = env.unwrapped, env.unwrapped.data
     centre_error = float(np.linalg.norm(task.episode_start.center - data.xipos[probe.object_body]))
     gaze_reset = probe.gaze_error(data)
@@ -118,11 +131,15 @@ def episode(env, probe: Probe, seed: int) -> dict[str, float]:
     }
 
 
-def run_object(name: str, library: str, seeds: range) -> tuple[str, list[dict[str, float]]]:
+def run_object(
+    name: str, library: str, seeds: range, planner: dict[str, str]
+) -> tuple[str, list[dict[str, float] | None]]:
     """All episodes of one object, resolved in `library` (an empty folder gives the proxy)."""
     os.environ["ICUB_GRASP_ASSETS"] = library
     asset = resolve(name)
-    env = gym.make("ICubGrasp-v0", obj=name, max_episode_steps=MAX_STEPS)
+    env = gym.make(  # the checker breaks on a first reset that raises (no grasp)
+        "ICubGrasp-v0", obj=name, max_episode_steps=MAX_STEPS, disable_env_checker=True, **planner
+    )
     probe = Probe(env)
     rows = [episode(env, probe, seed) for seed in seeds]
     env.close()
@@ -131,21 +148,25 @@ def run_object(name: str, library: str, seeds: range) -> tuple[str, list[dict[st
 
 HEADER = (
     f"{'object':<30} {'lift':>5} {'tip pen max':>11} {'mean':>5} {'peak F':>7} {'arm-table':>9} "
-    f"{'gaze reset':>10} {'gaze max':>8} {'centre err':>10} {'p95':>5}"
+    f"{'gaze reset':>10} {'gaze max':>8} {'centre err':>10} {'p95':>5} {'no start':>8}"
 )
 
 
-def summary(label: str, rows: list[dict[str, float]]) -> str:
-    """One table line: shares and maxima over the episodes."""
+def summary(label: str, all_rows: list[dict[str, float] | None]) -> str:
+    """One table line: the lift share over all episodes, the rest over those that started."""
+    rows = [r for r in all_rows if r is not None]
+    lift = sum(r["success"] for r in rows) / len(all_rows)
+    if not rows:
+        return f"{label:<30} {lift:>5.2f} {'(no episode started)':>75} {len(all_rows):>8d}"
     col = {key: np.array([r[key] for r in rows]) for key in rows[0]}
     for key in ("gaze_reset", "gaze_max"):  # 99: off-screen (behind the camera)
         col[key] = np.minimum(col[key], 99.0)
     return (
-        f"{label:<30} {col['success'].mean():>5.2f} {col['tip_pen'].max():>9.2f}mm "
+        f"{label:<30} {lift:>5.2f} {col['tip_pen'].max():>9.2f}mm "
         f"{col['tip_pen'].mean():>5.2f} {col['force'].max():>6.1f}N {col['arm_pen'].max():>7.2f}mm "
         f"{np.median(col['gaze_reset']):>5.2f}/{col['gaze_reset'].max():<4.2f} "
         f"{col['gaze_max'].max():>8.2f} {np.median(col['centre_error']):>8.1f}mm "
-        f"{np.quantile(col['centre_error'], 0.95):>5.1f}"
+        f"{np.quantile(col['centre_error'], 0.95):>5.1f} {len(all_rows) - len(rows):>8d}"
     )
 
 
@@ -161,6 +182,8 @@ def main() -> None:
     parser.add_argument(
         "--scans-only", action="store_true", help="skip the proxies (with --library)"
     )
+    parser.add_argument("--planner", choices=("superquadrics", "vgn"), default="superquadrics")
+    parser.add_argument("--vgn-weights", default=None, help="VGN's vgn_conv.pth (--planner vgn)")
     args = parser.parse_args()
     if args.seeds < 1:
         parser.error(f"--seeds is {args.seeds}; give 1 or more")
@@ -176,9 +199,18 @@ def main() -> None:
             resolve(name)
         except UnknownObjectError as error:
             parser.error(str(error))
+    planner = {}
+    if args.planner == "vgn":
+        weights = args.vgn_weights or os.environ.get("ICUB_GRASP_VGN_WEIGHTS") or SHARED_VGN_WEIGHTS
+        planner = {"grasp_planner": "vgn", "vgn_weights": weights}
+    elif args.vgn_weights is not None:
+        parser.error("--vgn-weights needs --planner vgn")
     register_all()
     seeds = range(args.seed0, args.seed0 + args.seeds)
-    print(f"{args.seeds} scripted episodes per object, seeds {seeds.start}..{seeds.stop - 1}")
+    print(
+        f"{args.seeds} scripted episodes per object, seeds {seeds.start}..{seeds.stop - 1}, "
+        f"grasp planner {args.planner}"
+    )
     print(
         "gaze: median/max at reset, max over the episode (fractions of the half-width); "
         "centre err: median and 95th percentile"
@@ -190,7 +222,7 @@ def main() -> None:
         for library in libraries:
             for name in args.objects:
                 start = time.perf_counter()
-                label, rows = run_object(name, library, seeds)
+                label, rows = run_object(name, library, seeds, planner)
                 line = summary(label, rows)
                 print(f"{line}  ({time.perf_counter() - start:.0f} s)", flush=True)
 

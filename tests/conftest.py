@@ -19,3 +19,14 @@ def ycb_dir() -> Path:
     if not YCB_DIR.is_dir():
         pytest.skip(f"YCB scans not found at {YCB_DIR} (see shared/data/ycb/NOTICE.md)")
     return YCB_DIR
+
+
+VGN_WEIGHTS = YCB_DIR.parent / "vgn" / "vgn_conv.pth"
+
+
+@pytest.fixture(scope="session")
+def vgn_weights() -> Path:
+    """VGN's published weights (../shared/data/vgn/vgn_conv.pth); tests skip where it is absent."""
+    if not VGN_WEIGHTS.is_file():
+        pytest.skip(f"VGN weights not found at {VGN_WEIGHTS} (see shared/data/vgn/NOTICE.md)")
+    return VGN_WEIGHTS

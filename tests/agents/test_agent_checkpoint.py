@@ -158,3 +158,50 @@ def test_corrupt_checkpoints_give_one_line_errors_naming_the_file(tmp_path, dama
     with pytest.raises(CheckpointError, match=str(path)) as err:
         ckpt.load_checkpoint(path)
     assert "\n" not in str(err.value)
+
+
+def contents_of(trainer: Trainer, env: gym.Env) -> dict:
+    return ckpt.checkpoint_contents(trainer.agent, None, trainer.state_dict(), env, {})
+
+
+def test_a_save_keeps_the_checkpoint_before_it_as_previous(tmp_path) -> None:
+    trainer, env = trained()
+    last, previous = tmp_path / ckpt.LAST, tmp_path / ckpt.PREVIOUS
+    ckpt.save_checkpoint(last, contents_of(trainer, env), previous)
+    assert not previous.exists()
+    first = last.read_bytes()
+    trainer.collect(20)
+    ckpt.save_checkpoint(last, contents_of(trainer, env), previous)
+    assert previous.read_bytes() == first
+    assert ckpt.load_checkpoint(last)["progress"]["step"] == 80
+    assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt", "previous.pt"]
+
+
+@pytest.mark.parametrize("damage", ["truncate", "missing"])  # missing: killed between the renames
+def test_resuming_falls_back_to_the_previous_checkpoint(tmp_path, damage) -> None:
+    trainer, env = trained()
+    last, previous = tmp_path / ckpt.LAST, tmp_path / ckpt.PREVIOUS
+    ckpt.save_checkpoint(last, contents_of(trainer, env), previous)
+    trainer.collect(20)
+    ckpt.save_checkpoint(last, contents_of(trainer, env), previous)
+    if damage == "truncate":
+        last.write_bytes(last.read_bytes()[:5000])
+    else:
+        last.unlink()
+    contents, note = ckpt.load_resumable(tmp_path)
+    assert contents["progress"]["step"] == 60
+    assert note.startswith("warning: checkpoint ") and str(last) in note and "\n" not in note
+    assert "resuming from previous.pt, the checkpoint before it" in note
+    assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt"]  # the good one, renamed
+    assert ckpt.load_resumable(tmp_path)[1] is None
+
+
+def test_resuming_with_both_checkpoints_unreadable_names_both(tmp_path) -> None:
+    last, previous = tmp_path / ckpt.LAST, tmp_path / ckpt.PREVIOUS
+    last.parent.mkdir()
+    last.write_bytes(b"junk")
+    previous.write_bytes(b"junk too")
+    with pytest.raises(CheckpointError) as err:
+        ckpt.load_resumable(tmp_path)
+    assert str(last) in str(err.value) and str(previous) in str(err.value)
+    assert "\n" not in str(err.value)

@@ -77,3 +77,49 @@ def test_unknown_key_in_a_file_names_the_file(tmp_path) -> None:
 def test_round_trip_through_plain_values() -> None:
     c = load_config("cpu", overrides=["hidden_sizes=8,8,8"])
     assert from_dict(json.loads(json.dumps(to_dict(c))), "test") == c
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("hidden_sizes=0", "'hidden_sizes' in --set: (0,) is not allowed; use one or more widths"),
+        ("hidden_sizes=256,-1", "(256, -1) is not allowed; use one or more widths, each >= 1"),
+        ("learning_rate=nan", "'learning_rate' in --set: nan is not allowed; use a finite number"),
+        ("learning_rate=inf", "inf is not allowed; use a finite number in (0, 1]"),
+        ("learning_rate=0", "0.0 is not allowed; use a finite number in (0, 1]"),
+        ("batch_size=0", "'batch_size' in --set: 0 is not allowed; use an integer >= 1"),
+        ("total_timesteps=0", "'total_timesteps' in --set: 0 is not allowed; use an integer >= 1"),
+        ("total_timesteps=-1", "-1 is not allowed; use an integer >= 1"),
+        ("gamma=1.5", "'gamma' in --set: 1.5 is not allowed; use a finite number in [0, 1]"),
+        ("tau=0", "'tau' in --set: 0.0 is not allowed; use a finite number in (0, 1]"),
+        ("train_freq=0", "'train_freq' in --set: 0 is not allowed; use an integer >= 1"),
+        ("ent_coef_init=-1", "'ent_coef_init' in --set: -1.0 is not allowed"),
+        ("target_entropy=nan", "'target_entropy' in --set: nan is not allowed"),
+        ("demo_batch_share=1", "'demo_batch_share' in --set: 1.0 is not allowed; use a number in"),
+        ("torch_threads=-2", "'torch_threads' in --set: -2 is not allowed; use an integer >= 0"),
+        ("device=gpu", "'device' in --set: 'gpu' is not allowed; use cpu, cuda, cuda:N or auto"),
+        ("backward=jax", "'backward' in --set: 'jax' is not allowed; use one of manual, autograd"),
+        ("ik_failure=stop", "'ik_failure' in --set: 'stop' is not allowed; use one of terminate"),
+    ],
+)
+def test_values_out_of_range_fail_at_load_naming_key_value_and_range(override, message) -> None:
+    with pytest.raises(ConfigError) as err:
+        load_config("cpu", overrides=[override])
+    assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_file_value_out_of_range_names_the_file_and_direct_configs_are_checked(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("batch_size = 0\n")
+    with pytest.raises(ConfigError, match=f"'batch_size' in config file {bad}: 0 is not allowed"):
+        load_config("paper", bad)
+    with pytest.raises(ConfigError, match="'hidden_sizes' in Config: \\(\\) is not allowed"):
+        Config(hidden_sizes=())
+    assert load_config("cpu", overrides=["target_entropy=none", "device=cuda:1"]).device == "cuda:1"
+
+
+def test_describe_names_the_allowed_values() -> None:
+    lines = dict(line.split(" = ", 1) for line in describe().splitlines())
+    assert lines["batch_size"].endswith("; allowed: an integer >= 1")
+    assert lines["learning_rate"].endswith("; allowed: a finite number in (0, 1]")
+    assert "allowed" not in lines["reptile_objects"]  # any string

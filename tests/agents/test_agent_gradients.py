@@ -83,17 +83,30 @@ def batch_with_base(n: int = 32) -> Batch:
 
 
 @pytest.mark.parametrize(
-    "critic_input", ["plain", "total_action", "behaviour_cloning", "behaviour_cloning_unfiltered"]
+    "critic_input",
+    [
+        "plain",
+        "total_action",
+        "total_action_penalised",
+        "behaviour_cloning",
+        "behaviour_cloning_unfiltered",
+    ],
 )
 def test_manual_update_gradients_match_the_autograd_update(critic_input: str) -> None:
     torch.manual_seed(0)
     index = {}
-    if critic_input == "total_action":  # RESPRECT: critics see obs without entry 2, base + action
+    if critic_input.startswith("total_action"):  # RESPRECT: critics see obs without entry 2
         index = {"critic_obs_index": np.array([0, 1, 3, 4]), "base_index": np.array([2])}
     bc_weight = 0.4 if critic_input.startswith("behaviour_cloning") else 0.0
     q_filter = critic_input != "behaviour_cloning_unfiltered"
+    penalty = 0.3 if critic_input.endswith("penalised") else 0.0
     config = Config(
-        hidden_sizes=(24, 24), batch_size=32, gamma=0.9, bc_weight=bc_weight, bc_q_filter=q_filter
+        hidden_sizes=(24, 24),
+        batch_size=32,
+        gamma=0.9,
+        bc_weight=bc_weight,
+        bc_q_filter=q_filter,
+        residual_penalty=penalty,
     )
     agent = SAC(5, -np.ones(1), np.ones(1), config, CPU, **index)
     reference, original = copy.deepcopy(agent), copy.deepcopy(agent)
@@ -127,6 +140,8 @@ def test_manual_update_gradients_match_the_autograd_update(critic_input: str) ->
         kept = int((q_data.min(0).values[:16] > q_pi.min(0).values).sum())
         assert 0 < kept < 16, kept
 
+    if penalty:  # the penalty is the mean squared deterministic action times its weight
+        assert losses["bc_loss"] > 0
     if critic_input == "total_action":  # the actions of the actor loss: some totals clip
         torch.manual_seed(7)
         both = original.actor.sample(torch.cat([batch.next_obs, batch.obs]))[0]
@@ -183,8 +198,8 @@ def test_either_backward_trains_to_the_same_parameters_and_resumes_the_other() -
 
 
 def test_an_unknown_backward_is_a_one_line_error() -> None:
-    with pytest.raises(ConfigError, match="backward is 'jax'; choose one of: manual, autograd"):
-        SAC(5, -np.ones(1), np.ones(1), Config(hidden_sizes=(8,), backward="jax"), CPU)
+    with pytest.raises(ConfigError, match="'backward' in Config: 'jax' is not allowed; use one of"):
+        Config(hidden_sizes=(8,), backward="jax")  # before any SAC is made
 
 
 def test_fused_adam_steps_like_torch_adam_and_after_reloading() -> None:

@@ -158,3 +158,24 @@ def test_no_gradient_reaches_the_base_policy(method, base_checkpoint) -> None:  
         assert not p.requires_grad and p.grad is None
         torch.testing.assert_close(p, base["actor"][name], rtol=0, atol=0)
     torch.testing.assert_close(policy.actor(x[None])[2], before, rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("method", ["residual", "resprect"])
+def test_residual_init_std_starts_at_the_base_with_that_spread(method, base_checkpoint) -> None:  # noqa: F811
+    base = load_checkpoint(base_checkpoint)
+    base["config"] = {**base["config"], "residual_init_std": 0.05}
+    ctx = Context(
+        from_dict(base["config"], "base"), CPU, 0, lambda obj: gym.make(DICT_PENDULUM), base
+    )
+    m = get_method(method)
+    env = m.wrap_env(gym.make(DICT_PENDULUM), ctx)
+    flatten = ObsFlattener(env.observation_space)
+    agent = m.make_agent(flatten, env, ctx)
+    m.warm_start(agent, flatten, env, ctx)
+    obs = torch.randn(4000, flatten.dim)
+    sampled, _, deterministic = agent.actor(obs)
+    assert deterministic.abs().max().item() == 0.0  # base + residual = base
+    spread = torch.atanh(sampled.clamp(-0.999, 0.999)).std().item()
+    assert 0.045 < spread < 0.055
+    loss = agent.update(hand_batch())["actor_loss"]  # the zeroed heads still learn
+    assert torch.isfinite(loss) and agent.actor.mean.weight.abs().sum() > 0

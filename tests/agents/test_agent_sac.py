@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import math
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
@@ -129,3 +130,33 @@ def test_deterministic_act_is_the_squashed_mean() -> None:
     a1, a2 = agent.act(obs, deterministic=True), agent.act(obs, deterministic=True)
     np.testing.assert_array_equal(a1, a2)
     assert not np.array_equal(agent.act(obs), agent.act(obs))
+
+
+def test_critic_burn_in_trains_the_critics_alone_then_both() -> None:
+    from agent_envs import DICT_PENDULUM
+    from resprect_agent.core.buffer import ReplayBuffer
+    from resprect_agent.core.flatten import ObsFlattener
+    from resprect_agent.core.loop import Trainer
+
+    config = Config(
+        hidden_sizes=(32, 32), batch_size=16, train_freq=10, gradient_steps=2, critic_burn_in=40
+    )
+    env = gym.make(DICT_PENDULUM)
+    flatten = ObsFlattener(env.observation_space)
+    cpu = torch.device("cpu")
+    agent = SAC(flatten.dim, env.action_space.low, env.action_space.high, config, cpu)
+    trainer = Trainer(agent, env, ReplayBuffer(1000, flatten.dim, 1, cpu), flatten, config)
+    trainer.reset(seed=0)
+    actor0 = [p.clone() for p in agent.actor.parameters()]
+    critic0 = [p.clone() for p in agent.critic.parameters()]
+    alpha0 = agent.log_alpha.item()
+    trainer.collect(40)  # the burn-in: 4 training iterations of the critics alone
+
+    def same(before, module) -> bool:
+        return all(torch.equal(a, b) for a, b in zip(before, module.parameters(), strict=True))
+
+    assert same(actor0, agent.actor) and agent.log_alpha.item() == alpha0
+    assert not same(critic0, agent.critic)
+    trainer.collect(10)  # then SAC updates
+    assert not same(actor0, agent.actor)
+    assert agent.log_alpha.item() != alpha0

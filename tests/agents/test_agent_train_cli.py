@@ -136,7 +136,7 @@ def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(tmp_path) -> None:
     assert final["config"] == {k: written[k] for k in final["config"]}
     stamps = [r["timesteps"] for r in rows(out)]
     assert stamps == sorted(set(stamps)) and stamps[-1] == steps
-    assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt"]
+    assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt", "previous.pt"]
 
     # the same run never killed: the same networks, optimiser state and metrics, bit for bit
     straight = tmp_path / "straight"
@@ -268,3 +268,104 @@ def test_flags_a_method_ignores_get_a_note(tmp_path, base_checkpoint, capsys) ->
     extra = ["--base", str(base_checkpoint), "--set", "hidden_sizes=32,32"]
     assert train_run(tmp_path / "p", "pretrained", *extra, steps=20) == 0
     assert "note: method pretrained ignores --total-timesteps\n" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--total-timesteps", "0"], "'total_timesteps' in command line: 0 is not allowed; use an"),
+        (["--total-timesteps", "-1"], "'total_timesteps' in command line: -1 is not allowed"),
+        (["--set", "hidden_sizes=0"], "'hidden_sizes' in --set: (0,) is not allowed; use one or"),
+        (["--set", "learning_rate=nan"], "'learning_rate' in --set: nan is not allowed; use a fin"),
+        (["--set", "batch_size=0"], "'batch_size' in --set: 0 is not allowed; use an integer >="),
+    ],
+)
+def test_a_value_out_of_range_exits_2_with_one_line_and_no_folder(tmp_path, flags, message, capsys):
+    from resprect_agent.train import main
+
+    out = tmp_path / "run"
+    args = ["--method", "sac", "--env", DICT_PENDULUM, "--out", str(out), *TINY]
+    code = main([*args, "--total-timesteps", "50", *flags])  # the last --total-timesteps wins
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and err.count("\n") == 1, err
+    assert not out.exists()
+    assert main([*args, "--total-timesteps", "50"]) == 0  # nothing left behind blocks the rerun
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="needs a machine without a CUDA GPU")
+def test_a_cuda_device_without_a_gpu_exits_2_before_any_folder(tmp_path, capsys) -> None:
+    out = tmp_path / "run"
+    assert train_run(out, "sac", "--device", "cuda", steps=20) == 2
+    err = capsys.readouterr().err
+    assert "device 'cuda': torch sees 0 CUDA GPU(s) here" in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_resume_falls_back_to_the_previous_checkpoint_when_last_is_truncated(tmp_path, capsys):
+    every = ["--set", "checkpoint_every=100"]  # 100-step episodes: checkpoints at 100, 200, 300
+    assert train_run(tmp_path, "sac", *every, steps=300) == 0
+    last = tmp_path / "checkpoints" / "last.pt"
+    previous = tmp_path / "checkpoints" / "previous.pt"
+    assert load_checkpoint(previous)["progress"]["trainer"]["step"] == 200
+    last.write_bytes(last.read_bytes()[: last.stat().st_size // 2])
+    capsys.readouterr()
+    assert train_run(tmp_path, "sac", *every, "--resume", "--total-timesteps", "400") == 0
+    captured = capsys.readouterr()
+    warning = [line for line in captured.err.splitlines() if line.startswith("warning:")]
+    assert len(warning) == 1, captured.err
+    assert warning[0].startswith(f"warning: checkpoint {last} is corrupt or truncated (")
+    assert warning[0].endswith(
+        "; resuming from previous.pt, the checkpoint before it (renamed last.pt)"
+    )
+    assert f"resuming {tmp_path} at step 200 of 400" in captured.out
+    assert load_checkpoint(last)["progress"]["trainer"]["step"] == 400
+    assert [r["timesteps"] for r in rows(tmp_path)] == [300, 400]  # the 300 row was redone
+    assert load_checkpoint(previous)["progress"]["trainer"]["step"] == 300
+
+
+def test_without_a_preset_a_cpu_only_machine_gets_the_cpu_preset(tmp_path, monkeypatch, capsys):
+    from resprect_agent import train
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)
+    out = tmp_path / "run"
+    args = ["--method", "sac", "--env", DICT_PENDULUM, "--out", str(out), "--no-progress"]
+    args += ["--total-timesteps", "40", "--set", "hidden_sizes=32,32", "--set", "eval_episodes=1"]
+    assert train.main(args) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first.startswith("preset cpu (no --preset given: no CUDA GPU here; --preset paper")
+    assert "40 env steps, no wall-time estimate" in first  # no rate measured for 2x32
+    config = json.loads((out / "config.json").read_text())
+    assert (config["eval_every"], config["checkpoint_every"]) == (5_000, 5_000)  # the cpu preset
+    assert train.default_preset() == "cpu"
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    assert train.default_preset() == "paper"
+
+
+def test_the_first_line_estimates_the_wall_time_from_the_measured_rates() -> None:
+    from resprect_agent.config import PRESETS
+    from resprect_agent.train import plan_line
+
+    cpu = torch.device("cpu")
+    line = plan_line("cpu", PRESETS["cpu"], cpu, "none")
+    assert line.startswith("preset cpu: 100,000 env steps, about 26 min at ~64 env steps/s, an")
+    assert "an estimate" in line and "\n" not in line
+    assert "about 47 h at ~6 env steps/s" in plan_line("paper", PRESETS["paper"], cpu, "none")
+    assert "no wall-time estimate" in plan_line("paper", PRESETS["paper"], cpu, "mae")
+
+
+def test_the_default_torch_threads_follow_the_rule(tmp_path, monkeypatch) -> None:
+    from resprect_agent.core.sac import resolve_threads
+
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    cpu, cuda, wide, small = torch.device("cpu"), torch.device("cuda"), (2048, 2048), (256, 256)
+    assert resolve_threads(3, wide, cpu, cores=2) == 3  # asked for: kept
+    assert resolve_threads(0, wide, cuda, cores=16) == 1
+    assert resolve_threads(0, small, cpu, cores=16) == 1  # small networks: one thread
+    assert resolve_threads(0, (1024, 64), cpu, cores=16) == 16  # wide ones: the usable cores
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")  # the user's cap holds
+    assert resolve_threads(0, wide, cpu, cores=16) == 1
+    assert 1 <= resolve_threads(0, wide, cpu) <= (os.cpu_count() or 1)  # this machine's figures
+    # a run with torch_threads=0 (the default) sets the rule's count
+    torch.set_num_threads(2)
+    assert train_run(tmp_path, "sac", "--set", "torch_threads=0", steps=20) == 0
+    assert torch.get_num_threads() == resolve_threads(0, (32, 32), cpu) == 1

@@ -42,10 +42,11 @@ def test_policy_phases_approach_close_lift():
             moved += scaled[:3]
             np.testing.assert_allclose(scaled[6:], 0.0, atol=1e-7)  # fingers hold
         elif step < 550:
-            np.testing.assert_allclose(scaled[:6], 0.0)
+            np.testing.assert_allclose(scaled[:6], 0.0, atol=1e-12)
         else:
-            np.testing.assert_allclose(scaled[:3], [0.0, 0.0, 0.002])  # lift 2 mm per step
+            np.testing.assert_allclose(scaled[:3], [0, 0, 0.002], atol=1e-12)  # lift 2 mm a step
         motors = mapping.finger_targets(scaled, motors)  # a hand that reaches its targets
+        task.cartesian_target = task.cartesian_target + scaled[:6]  # an arm that follows
         targets.append(motors.copy())
     np.testing.assert_allclose(moved, [0.0, -0.07, 0.0], atol=1e-9)  # the grasp line, 2 cm past
     targets = np.array(targets)
@@ -54,6 +55,42 @@ def test_policy_phases_approach_close_lift():
     np.testing.assert_allclose(targets[300, 2:], 0.01 + (TOP[2:] - 0.01) * 251 / 500, atol=1e-9)
     np.testing.assert_allclose(targets[:, 1], 1.5708)  # thumb opposition held
     np.testing.assert_allclose(targets[:, 0], 0.01)  # abduction held
+
+
+def test_a_perturbed_step_is_undone_by_the_next():
+    task = _FakeTask()
+    policy = DemonstrationPolicy(approach_steps=50, close_steps=40)
+    policy.reset(task)
+    motors = np.full(9, 0.01)
+    mapping = task.action_mapping
+    for step in range(60):
+        scaled = mapping.scale(policy.act({"joints": motors}))
+        if step == 10:  # the arm and the hand are pushed off the schedule
+            scaled[0] += 0.001
+            scaled[6:] += 0.1
+        if step == 11:
+            np.testing.assert_allclose(scaled[0], -0.001, atol=1e-12)  # the push taken back
+            np.testing.assert_allclose(scaled[1], -0.07 / 50)  # and the approach goes on
+            np.testing.assert_allclose(scaled[6:], -0.1, atol=1e-12)  # the motors opened again
+        motors = mapping.finger_targets(scaled, motors)
+        task.cartesian_target = task.cartesian_target + scaled[:6]
+
+
+@pytest.mark.parametrize("obj", ["mustard_bottle"])
+def test_demonstrations_with_noise_injected_still_lift(obj):
+    env = ICubGraspEnv(obj=obj, max_episode_steps=400)
+    policy, rng, lifted = DemonstrationPolicy(close_steps=40), np.random.default_rng(0), 0
+    for seed in range(3):
+        obs, _ = env.reset(seed=seed)
+        policy.reset(env)
+        while True:
+            action = np.clip(policy.act(obs) + 0.3 * rng.standard_normal(15), -1, 1)
+            obs, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                break
+        lifted += info["is_success"]
+    env.close()
+    assert lifted >= 2
 
 
 EPISODES = 30

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from icub_grasp_env.envs.action import ActionMapping, action_scales
 from icub_grasp_env.envs.pose import cartesian_pose, matrix_to_ypr, ypr_to_matrix, ypr_to_quat
+from icub_grasp_env.errors import InvalidActionError
 from icub_grasp_env.robot.spec_tables import HAND_MOTORS
 
 NAMES = [m.name for m in HAND_MOTORS]
@@ -41,6 +42,25 @@ def test_finger_targets_add_to_current_positions_and_clip_to_range():
     assert targets[8] == pytest.approx(0.45)
     near_top = HIGH - 0.01
     assert np.all(mapping.finger_targets(mapping.scale(np.ones(15)), near_top) == HIGH)
+
+
+@pytest.mark.parametrize(
+    ("action", "message"),
+    [
+        (np.r_[np.zeros(7), np.nan, np.zeros(7)], "action entry 7 (r_thumb_oppose) is nan:"),
+        (np.r_[np.zeros(14), -np.inf], "action entry 14 (r_pinky) is -inf:"),
+        (np.r_[np.inf, np.zeros(13), np.nan], "action entry 0 (x) is inf (and 1 more):"),
+        (np.zeros(14), "action of shape (14,): expected shape (15,)"),
+        (np.zeros((1, 15)), "action of shape (1, 15): expected shape (15,) (one env's action"),
+        ("fifteen", "action of type str cannot be read as numbers; expected an array of shape"),
+    ],
+)
+def test_a_non_finite_or_misshapen_action_is_a_one_line_value_error(action, message):
+    mapping = ActionMapping(NAMES, LOW, HIGH)
+    with pytest.raises(InvalidActionError) as error:
+        mapping.scale(action)
+    assert isinstance(error.value, ValueError)  # the Gymnasium convention
+    assert message in str(error.value) and "\n" not in str(error.value)
 
 
 def test_normalise_inverts_scale_within_one_step():

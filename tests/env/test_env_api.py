@@ -11,7 +11,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 from icub_grasp_env.envs import ICubGraspEnv, SuperquadricPlanner
 from icub_grasp_env.envs.pose import ypr_to_matrix
-from icub_grasp_env.errors import PlanningError
+from icub_grasp_env.errors import InvalidActionError, PlanningError
 from icub_grasp_env.objects import object_sets
 
 OBJ = "tomato_soup_can"
@@ -128,6 +128,40 @@ def test_same_seed_same_episode_bit_for_bit(env):
     third_obs, _ = _rollout(other, seed=8, steps=1)
     assert not np.array_equal(third_obs[0]["object_pose"], first_obs[0]["object_pose"])
     other.close()
+
+
+BAD_ACTIONS = {
+    "nan finger": (np.r_[np.zeros(6), 0.5, np.nan, np.zeros(7)], "entry 7 (r_thumb_oppose) is nan"),
+    "inf cartesian": (np.r_[np.zeros(2), np.inf, np.zeros(12)], "action entry 2 (z) is inf"),
+    "shape (14,)": (np.zeros(14, np.float32), "action of shape (14,): expected shape (15,)"),
+    "shape (1, 15)": (np.zeros((1, 15), np.float32), "of shape (1, 15): expected shape (15,)"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_ACTIONS))
+def test_a_bad_action_is_refused_and_leaves_the_sim_untouched(env, case):
+    bad, message = BAD_ACTIONS[case]
+    good = np.random.default_rng(4).uniform(-1, 1, size=(2, 15)).astype(np.float32)
+    task = env.unwrapped
+    env.reset(seed=4)
+    env.step(good[0])
+    data = task.data
+    before = (data.qpos.copy(), data.qvel.copy(), data.ctrl.copy(), data.time)
+    with pytest.raises(InvalidActionError) as error:
+        env.step(bad)
+    assert isinstance(error.value, ValueError) and message in str(error.value)
+    assert "\n" not in str(error.value)
+    np.testing.assert_array_equal(data.qpos, before[0])
+    np.testing.assert_array_equal(data.qvel, before[1])
+    np.testing.assert_array_equal(data.ctrl, before[2])
+    assert data.time == before[3]
+    # the episode goes on as if the bad action had never been sent
+    obs = env.step(good[1])[0]
+    env.reset(seed=4)
+    env.step(good[0])
+    expected = env.step(good[1])[0]
+    for key in expected:
+        np.testing.assert_array_equal(obs[key], expected[key])
 
 
 def test_render_rgb_array(env):

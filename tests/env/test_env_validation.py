@@ -12,7 +12,10 @@ from icub_grasp_env.errors import InvalidArgumentError, UnknownObjectError
     [
         ({"obs_mode": "rgb"}, "obs_mode='rgb' is not allowed: use one of ['state', 'pixels']"),
         ({"render_mode": "video"}, "render_mode='video' is not allowed"),
-        ({"grasp_planner": "vgn"}, "grasp_planner='vgn' is unknown: use one of ['superquadrics']"),
+        (
+            {"grasp_planner": "gpd"},
+            "grasp_planner='gpd' is unknown: use one of ['superquadrics', 'vgn']",
+        ),
         ({"grasp_planner": 3}, "an object with plan(points, table_height, rng)"),
         ({"privileged": "yes"}, "privileged='yes' must be True or False"),
         ({"hand_frame": 1}, "hand_frame=1 must be True or False"),

@@ -43,8 +43,10 @@ def test_a_full_close_squeeze_keeps_tips_on_the_surface_and_the_force_bounded(ob
     obs, _ = env.reset(seed=900)
     policy = DemonstrationPolicy(approach_steps=APPROACH_STEPS, approach_past=0.0)
     policy.reset(env)
-    for _ in range(APPROACH_STEPS):  # to the planned grasp pose, fingers open
-        obs, *_ = env.step(policy.act(obs))
+    for _ in range(APPROACH_STEPS):  # to the planned grasp pose, the fingers held as they are
+        action = policy.act(obs)
+        action[6:] = 0.0
+        obs, *_ = env.step(action)
     squeeze = np.zeros(15, np.float32)
     squeeze[6:] = 1.0  # every finger motor towards its closed end, as fast as it goes
     deepest = peak = 0.0

@@ -1,8 +1,9 @@
 """The scripted demonstrations (docs/task.md section 7): approach along the grasp line, close the
 hand, lift.
 
-Open-loop but expressed as env actions (15-D in [-1, 1]), so agents can store them in replay
-buffers like any policy's actions:
+Expressed as env actions (15-D in [-1, 1]), so agents can store them in replay buffers like any
+policy's actions, and closed-loop on the cartesian target and the motor positions, so that a
+perturbed action (noise injected into the demonstrations) is corrected by the next:
 
     policy = DemonstrationPolicy()
     obs, info = env.reset(seed=0)
@@ -63,31 +64,37 @@ class DemonstrationPolicy:
 
     def reset(self, env: gym.Env) -> None:
         """Read this episode's grasp and start from the env (call right after env.reset)."""
-        task = env.unwrapped
-        self._mapping = task.action_mapping
-        start = task.cartesian_target[:3]
-        line = task.grasp_pose.position - start
+        self._task = env.unwrapped
+        self._mapping = self._task.action_mapping
+        self._start = self._task.cartesian_target
+        line = self._task.grasp_pose.position - self._start[:3]
         length = float(np.linalg.norm(line))
         self._approach = line * (1.0 + self.approach_past / length) / self.approach_steps
         self._open: np.ndarray | None = None
         self._step = 0
 
+    def _waypoint(self, step: int) -> np.ndarray:
+        """The cartesian target (position, yaw, pitch, roll) the schedule has after `step`."""
+        waypoint = self._start.copy()
+        waypoint[:3] += self._approach * min(step + 1, self.approach_steps)
+        waypoint[2] += LIFT_STEP * max(0, step + 1 - self.approach_steps - self.close_steps)
+        return waypoint
+
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
-        """The next action for the observation `obs`."""
+        """The next action for the observation `obs`: from the present cartesian target and motor
+        positions to the schedule's next ones (so a perturbed step is corrected by the next)."""
         motors = obs["joints"]
         if self._open is None:
             self._open = motors.copy()
         step, self._step = self._step, self._step + 1
-        cartesian = np.zeros(6)
+        cartesian = self._waypoint(step) - self._task.cartesian_target
+        cartesian[3:] = (cartesian[3:] + np.pi) % (2 * np.pi) - np.pi
         if step < self.approach_steps:
-            cartesian[:3] = self._approach
-            target = np.where(self._closing, motors, self._open)
+            target = self._open
         else:
             closed = min(step - self.approach_steps + 1, self.close_steps) / self.close_steps
             span = self._top - self._open
             ramp = self._open + span * closed
             lead = motors + span * self.close_lead / self.close_steps
             target = np.where(self._closing, np.minimum(ramp, lead), self._open)
-            if step >= self.approach_steps + self.close_steps:
-                cartesian[2] = LIFT_STEP
         return self._mapping.normalise(cartesian, target - motors).astype(np.float32)

@@ -26,3 +26,11 @@ class PlanningError(IcubGraspError):
 
 class InvalidArgumentError(IcubGraspError, ValueError):
     """A keyword argument of the env has an invalid value."""
+
+
+class InvalidActionError(IcubGraspError, ValueError):
+    """An action passed to step that is not finite or not of the action space's shape."""
+
+
+class WeightsFileError(InvalidArgumentError):
+    """A network weights file (VGN's) that is missing or holds other parameters."""

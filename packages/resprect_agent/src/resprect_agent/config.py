@@ -2,57 +2,119 @@
 
 A config is a frozen dataclass; presets, files (TOML or JSON, flat ``key = value``) and ``--set
 key=value`` overrides each produce a new copy, and an unknown key fails at load time naming it.
+Each field also says which values it allows (``Allowed``, in its definition below): a value out
+of range fails when it is read or the config is made, naming the key, the value and the range, so
+that a run never starts (nor makes its folder) on a 0-wide layer, a NaN learning rate or 0 steps.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import math
+import re
 import typing
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from icub_grasp_env.envs.termination import IK_FAILURE_MODES
+
 from resprect_agent.errors import ConfigError
 
+BACKWARDS = ("manual", "autograd")  # config.backward: who computes the update's gradients
+DEVICE = re.compile(r"cpu|auto|cuda(:\d+)?")  # config.device: the device names a run accepts
 
-def _f(default: Any, help: str) -> Any:
-    """A dataclass field with its one-line description (shown by ``describe``)."""
-    return field(default=default, metadata={"help": help})
+
+@dataclass(frozen=True)
+class Allowed:
+    """The values a config key accepts: a test and the words that name them in errors."""
+
+    test: Callable[[Any], bool]
+    text: str
+
+
+def _count(low: int) -> Allowed:
+    """Integers from ``low`` up (sizes, counts, step numbers)."""
+    return Allowed(lambda v: v >= low, f"an integer >= {low}")
+
+
+def _real(low: float, high: float = math.inf, *, low_in: bool = False) -> Allowed:
+    """Finite numbers in ``(low, high]`` (``[low, high]`` with ``low_in``; at inf: unbounded)."""
+    above = (lambda v: v >= low) if low_in else (lambda v: v > low)
+    bounds = f"{'[' if low_in else '('}{low:g}, {high:g}{']' if high < math.inf else ')'}"
+    return Allowed(
+        lambda v: math.isfinite(v) and above(v) and v <= high, f"a finite number in {bounds}"
+    )
+
+
+def _one_of(*choices: str) -> Allowed:
+    """One of the named strings."""
+    return Allowed(lambda v: v in choices, f"one of {', '.join(choices)}")
+
+
+LAYERS = Allowed(lambda v: len(v) >= 1 and all(n >= 1 for n in v), "one or more widths, each >= 1")
+ENTROPY = Allowed(lambda v: v is None or math.isfinite(v), "a finite number or none")
+DEVICES = Allowed(lambda v: DEVICE.fullmatch(v) is not None, "cpu, cuda, cuda:N or auto")
+
+
+def _f(default: Any, help: str, allowed: Allowed | None = None) -> Any:
+    """A dataclass field with its one-line description (shown by ``describe``) and, for keys
+    that do not take every value of their type, the values it allows."""
+    return field(default=default, metadata={"help": help, "allowed": allowed})
 
 
 @dataclass(frozen=True)
 class Config:
     """Every setting of a training or evaluation run."""
 
-    learning_rate: float = _f(3e-4, "Adam learning rate of actor, critics and entropy coefficient")
-    gamma: float = _f(0.99, "discount factor")
-    buffer_size: int = _f(1_000_000, "replay buffer capacity in transitions")
-    hidden_sizes: tuple[int, ...] = _f((2048, 2048), "hidden units per layer of actor and critics")
-    batch_size: int = _f(256, "transitions per gradient step")
-    target_entropy: float | None = _f(
-        -15.0, "entropy target of the learned alpha; none: -dim(action)"
+    learning_rate: float = _f(
+        3e-4, "Adam learning rate of actor, critics and entropy coefficient", _real(0, 1)
     )
-    tau: float = _f(0.005, "polyak factor of the target critics (updated every gradient step)")
-    gradient_steps: int = _f(10, "gradient steps per training iteration")
-    train_freq: int = _f(10, "env steps between training iterations")
-    learning_starts: int = _f(0, "env steps of uniform random actions before training starts")
-    ent_coef_init: float = _f(0.01, "initial entropy coefficient alpha (learned afterwards)")
-    total_timesteps: int = _f(1_000_000, "env steps of training")
-    eval_every: int = _f(100_000, "env steps between deterministic evaluations")
-    eval_episodes: int = _f(10, "episodes per evaluation")
-    eval_only_episodes: int = _f(100, "seeded episodes reported by pretrained / demonstrations")
-    eval_seed: int = _f(10_000, "seed of the first evaluation episode (episode i uses eval_seed+i)")
-    train_success_window: int = _f(30, "training episodes averaged into the training success rate")
+    gamma: float = _f(0.99, "discount factor", _real(0, 1, low_in=True))
+    buffer_size: int = _f(1_000_000, "replay buffer capacity in transitions", _count(1))
+    hidden_sizes: tuple[int, ...] = _f(
+        (2048, 2048), "hidden units per layer of actor and critics", LAYERS
+    )
+    batch_size: int = _f(256, "transitions per gradient step", _count(1))
+    target_entropy: float | None = _f(
+        -15.0, "entropy target of the learned alpha; none: -dim(action)", ENTROPY
+    )
+    tau: float = _f(
+        0.005, "polyak factor of the target critics (updated every gradient step)", _real(0, 1)
+    )
+    gradient_steps: int = _f(10, "gradient steps per training iteration", _count(1))
+    train_freq: int = _f(10, "env steps between training iterations", _count(1))
+    learning_starts: int = _f(
+        0, "env steps of uniform random actions before training starts", _count(0)
+    )
+    ent_coef_init: float = _f(
+        0.01, "initial entropy coefficient alpha (learned afterwards)", _real(0)
+    )
+    total_timesteps: int = _f(1_000_000, "env steps of training", _count(1))
+    eval_every: int = _f(100_000, "env steps between deterministic evaluations", _count(1))
+    eval_episodes: int = _f(10, "episodes per evaluation", _count(1))
+    eval_only_episodes: int = _f(
+        100, "seeded episodes reported by pretrained / demonstrations", _count(1)
+    )
+    eval_seed: int = _f(
+        10_000, "seed of the first evaluation episode (episode i uses eval_seed+i)", _count(0)
+    )
+    train_success_window: int = _f(
+        30, "training episodes averaged into the training success rate", _count(1)
+    )
     checkpoint_every: int = _f(
         10_000,
-        "env steps between checkpoints (checkpoints/last.pt), each written when the episode "
-        "then running ends, so that --resume continues the run exactly",
+        "env steps between checkpoints (checkpoints/last.pt, the one before kept as "
+        "checkpoints/previous.pt), each written when the episode then running ends, so that "
+        "--resume continues the run exactly",
+        _count(1),
     )
     save_buffer: bool = _f(
         True, "store the replay buffer in checkpoints (needed to resume exactly)"
     )
-    log_every: int = _f(1_000, "env steps between loss / charts logs to TensorBoard")
+    log_every: int = _f(1_000, "env steps between loss / charts logs to TensorBoard", _count(1))
     bf16: bool = _f(
         False,
         "matrix products in bfloat16 (float32 weights, gradients and optimiser state); "
@@ -63,25 +125,35 @@ class Config:
         "manual",
         "gradients of the SAC update: manual (the hand-written backward of core.dense) or "
         "autograd (torch's, the same maths; benchmarks/sac_speed.py compares their speed)",
+        _one_of(*BACKWARDS),
     )
-    device: str = _f("auto", "torch device: cpu, cuda, cuda:N or auto (cuda when available)")
-    torch_threads: int = _f(0, "torch intra-op threads; 0 keeps torch's default")
-    gpayn_demo_transitions: int = _f(10_000, "demonstration transitions prefilled by gpayn")
+    device: str = _f(
+        "auto", "torch device: cpu, cuda, cuda:N or auto (cuda when available)", DEVICES
+    )
+    torch_threads: int = _f(
+        0, "torch intra-op threads; 0: the rule of core.sac.resolve_threads", _count(0)
+    )
+    gpayn_demo_transitions: int = _f(
+        10_000, "demonstration transitions prefilled by gpayn", _count(1)
+    )
     gpayn_pretrain_steps: int = _f(
         0,
         "behaviour-cloning steps of gpayn's actor on its demonstrations before the first env "
         "step (0: none, the paper)",
+        _count(0),
     )
     demo_batch_share: float = _f(
         0.0,
         "share of each minibatch drawn from gpayn's demonstrations, kept in a buffer of their "
         "own; 0: they sit in the replay buffer like any transition (the paper)",
+        Allowed(lambda v: 0 <= v < 1, "a number in [0, 1)"),
     )
     bc_weight: float = _f(
         0.0,
         "weight of the behaviour-cloning term (the actor's deterministic action against the "
         "demonstration's) on the demonstration rows of a batch (needs demo_batch_share > 0; 0: "
         "none, the paper)",
+        _real(0, low_in=True),
     )
     bc_q_filter: bool = _f(
         True,
@@ -98,13 +170,77 @@ class Config:
         "terminate",
         "ICubGrasp envs: what a target out of the arm's reach does: terminate the episode (the "
         "paper) or hold (the target stays where it was)",
+        _one_of(*IK_FAILURE_MODES),
+    )
+    grasp_planner: str = _f(
+        "superquadrics",
+        "ICubGrasp envs: the grasp planner of each episode start, superquadrics or vgn (VGN's "
+        "network; needs vgn_weights or $ICUB_GRASP_VGN_WEIGHTS)",
+        _one_of("superquadrics", "vgn"),
+    )
+    vgn_weights: str = _f(
+        "",
+        "ICubGrasp envs with grasp_planner=vgn: path of VGN's vgn_conv.pth (ethz-asl/vgn, BSD "
+        "3-Clause); empty: $ICUB_GRASP_VGN_WEIGHTS",
     )
     demo_close_steps: int = _f(
-        500, "env steps over which the scripted demonstrations close the hand (the paper: 500)"
+        500,
+        "env steps over which the scripted demonstrations close the hand (the paper: 500)",
+        _count(1),
+    )
+    critic_burn_in: int = _f(
+        0,
+        "env steps at the start of a fresh run in which only the critics train (the actor and "
+        "alpha stay as they are; Silver et al. 2018's burn-in for residual policies; 0: none, "
+        "the paper)",
+        _count(0),
+    )
+    residual_init_std: float = _f(
+        0.0,
+        "residual methods: > 0 starts the residual actor at mean 0 with this std (before the "
+        "tanh) for every state, so the first actions are the base's plus that noise (Silver et "
+        "al. 2018 start residuals at zero); 0: random, the paper",
+        Allowed(lambda v: v == 0 or 0.01 <= v <= 1, "0 or a number in [0.01, 1]"),
+    )
+    residual_penalty: float = _f(
+        0.0,
+        "weight of mean|Q| * mean(mu^2) in the actor loss, mu the actor's deterministic action: "
+        "for the residual methods the residual, held near the base where the critics give no "
+        "reason to leave it (TD3+BC's scale, with the base as the data); 0: none, the paper",
+        _real(0, low_in=True),
+    )
+    demo_noise: float = _f(
+        0.0,
+        "std of Gaussian noise added to gpayn's demonstration actions (DART, Laskey et al. "
+        "2017): the demonstrator corrects it, so the clone learns to recover from states off "
+        "the scripted path; 0: none, the paper",
+        _real(0, 1, low_in=True),
     )
     reptile_objects: str = _f("", "reptile meta-training objects: names, comma list or a named set")
-    reptile_inner_steps: int = _f(1_000, "reptile env steps of SAC per object per meta iteration")
-    reptile_meta_iterations: int = _f(100, "reptile meta iterations (objects visited round robin)")
+    reptile_inner_steps: int = _f(
+        1_000, "reptile env steps of SAC per object per meta iteration", _count(1)
+    )
+    reptile_meta_iterations: int = _f(
+        100, "reptile meta iterations (objects visited round robin)", _count(1)
+    )
+
+    def __post_init__(self) -> None:
+        """Every value within its key's allowed range, whoever made the config."""
+        for key in _FIELDS:
+            _check(key, getattr(self, key), "Config")
+
+
+_FIELDS = {f.name: f for f in dataclasses.fields(Config)}
+_TYPES = typing.get_type_hints(Config)
+
+
+def _check(key: str, value: Any, where: str) -> None:
+    """The one-line error of a value outside what ``key`` allows (named by ``where``)."""
+    allowed = _FIELDS[key].metadata["allowed"]
+    if allowed is not None and not allowed.test(value):
+        raise ConfigError(
+            f"config key {key!r} in {where}: {value!r} is not allowed; use {allowed.text}"
+        )
 
 
 PRESETS: dict[str, Config] = {
@@ -122,6 +258,7 @@ PRESETS: dict[str, Config] = {
         bc_weight=2.5,
         bc_q_filter=False,
         demo_close_steps=40,
+        demo_noise=0.3,
         hand_frame_obs=True,
         ik_failure="hold",
         reptile_inner_steps=500,
@@ -144,14 +281,13 @@ PRESETS: dict[str, Config] = {
     ),
 }
 
-_FIELDS = {f.name: f for f in dataclasses.fields(Config)}
-_TYPES = typing.get_type_hints(Config)
-
 
 def describe() -> str:
-    """One line per setting: name, default of the paper preset, description."""
+    """One line per setting: name, default of the paper preset, description, allowed values."""
     return "\n".join(
-        f"{n} = {getattr(Config(), n)!r}: {f.metadata['help']}" for n, f in _FIELDS.items()
+        f"{n} = {getattr(Config(), n)!r}: {f.metadata['help']}"
+        + (f"; allowed: {f.metadata['allowed'].text}" if f.metadata["allowed"] else "")
+        for n, f in _FIELDS.items()
     )
 
 
@@ -161,27 +297,36 @@ def _unknown(key: str, where: str) -> ConfigError:
 
 
 def _coerce(key: str, value: Any, where: str) -> Any:
-    """Convert ``value`` (a string from --set or a JSON/TOML value) to the type of ``key``."""
+    """Convert ``value`` (a string from --set or a JSON/TOML value) to the type of ``key``,
+    checked against the values the key allows."""
     kind = _TYPES[key]
     try:
-        if kind is bool:
-            if isinstance(value, str):
-                if value.lower() not in ("true", "false", "1", "0"):
-                    raise ValueError(value)
-                return value.lower() in ("true", "1")
-            return bool(value)
-        if kind == tuple[int, ...]:
-            items = value.split(",") if isinstance(value, str) else value
-            return tuple(int(v) for v in items)
-        if kind == (float | None):
-            if value is None or (isinstance(value, str) and value.lower() in ("none", "auto")):
-                return None
-            return float(value)
-        return kind(value)
+        typed = _convert(kind, value)
     except (TypeError, ValueError):
         raise ConfigError(
             f"config key {key!r} in {where}: cannot read {value!r} as {kind}"
         ) from None
+    _check(key, typed, where)
+    return typed
+
+
+def _convert(kind: Any, value: Any) -> Any:
+    """``value`` as ``kind`` (bool, a tuple of ints, a float or None, or what ``kind()`` makes);
+    TypeError or ValueError where it cannot be read so."""
+    if kind is bool:
+        if isinstance(value, str):
+            if value.lower() not in ("true", "false", "1", "0"):
+                raise ValueError(value)
+            return value.lower() in ("true", "1")
+        return bool(value)
+    if kind == tuple[int, ...]:
+        items = value.split(",") if isinstance(value, str) else value
+        return tuple(int(v) for v in items)
+    if kind == (float | None):
+        if value is None or (isinstance(value, str) and value.lower() in ("none", "auto")):
+            return None
+        return float(value)
+    return kind(value)
 
 
 def with_values(config: Config, values: dict[str, Any], where: str) -> Config:

@@ -25,6 +25,8 @@ class EnvSpec:
     weights: str | None = None
     hand_frame: bool = False  # ICubGrasp envs: the hand-frame observation keys (hand_frame_obs)
     ik_failure: str = "terminate"  # ICubGrasp envs: "terminate" or "hold" (Config.ik_failure)
+    grasp_planner: str = "superquadrics"  # ICubGrasp envs: or "vgn" (Config.grasp_planner)
+    vgn_weights: str | None = None  # ICubGrasp envs with VGN: its weights file (None: env var)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values for a checkpoint."""
@@ -55,6 +57,9 @@ def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.
             kwargs["hand_frame"] = True
         if spec.ik_failure != "terminate":
             kwargs["ik_failure"] = spec.ik_failure
+        if spec.grasp_planner != "superquadrics":
+            kwargs["grasp_planner"] = spec.grasp_planner
+            kwargs["vgn_weights"] = spec.vgn_weights
     if spec.max_episode_steps is not None:
         kwargs["max_episode_steps"] = spec.max_episode_steps
     try:

@@ -2,7 +2,8 @@
 
     python -m resprect_agent.train --method resprect --obj mustard_bottle --base base.pt
 
-Writes to --out: config.json, metrics.csv, tensorboard/, success_rate.png, checkpoints/last.pt.
+Writes to --out: config.json, metrics.csv, tensorboard/, success_rate.png, checkpoints/last.pt
+(and previous.pt, the checkpoint before it).
 """
 
 from __future__ import annotations
@@ -20,13 +21,23 @@ import numpy as np
 import torch
 from asset_convert.atomic import write_bytes
 
-from resprect_agent.config import PRESETS, Config, from_dict, load_config, to_dict, with_values
+from resprect_agent.config import (
+    PRESETS,
+    Config,
+    describe,
+    from_dict,
+    load_config,
+    to_dict,
+    with_values,
+)
 from resprect_agent.core.checkpoint import (
     AGENT_PARTS,
     LAST,
+    PREVIOUS,
     checkpoint_contents,
     load_agent_state,
     load_checkpoint,
+    load_resumable,
     save_checkpoint,
     set_rng_states,
 )
@@ -34,7 +45,7 @@ from resprect_agent.core.evaluate import evaluate
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.loop import Trainer, run_training
 from resprect_agent.core.metrics import MetricsLog
-from resprect_agent.core.sac import resolve_device
+from resprect_agent.core.sac import resolve_device, resolve_threads
 from resprect_agent.env_factory import FEATURES, EnvSpec, make_env
 from resprect_agent.errors import ConfigError, ResprectError
 from resprect_agent.methods import METHODS, Context, Method, get_method
@@ -44,7 +55,11 @@ from resprect_agent.methods.base_policy import spaces_of
 def parser() -> argparse.ArgumentParser:
     """The command line of ``python -m resprect_agent.train``."""
     p = argparse.ArgumentParser(
-        prog="python -m resprect_agent.train", description=__doc__.split("\n")[0]
+        prog="python -m resprect_agent.train",
+        description=__doc__.split("\n")[0],
+        epilog="config keys for --set KEY=VALUE (the paper preset's value, what it does):\n"
+        + describe(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--method", required=True, help=f"one of: {', '.join(METHODS)}")
     p.add_argument("--obj", help="object name, comma list or named set (the env's obj=)")
@@ -54,7 +69,9 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--total-timesteps", type=int, help="overrides the config's total_timesteps")
     p.add_argument(
-        "--preset", default="paper", help=f"config preset: {', '.join(PRESETS)} (default paper)"
+        "--preset",
+        help=f"config preset: {', '.join(PRESETS)} (default: paper where torch sees a CUDA GPU, "
+        "else cpu)",
     )
     p.add_argument("--config", type=Path, help="TOML or JSON file of config values")
     p.add_argument(
@@ -75,10 +92,63 @@ def parser() -> argparse.ArgumentParser:
 
 
 def resolve_config(args: argparse.Namespace) -> Config:
-    """Preset, file, --set, then the dedicated flags."""
-    config = load_config(args.preset, args.config, args.set)
+    """Preset (``default_preset()`` when none is given), file, --set, then the dedicated flags."""
+    config = load_config(args.preset or default_preset(), args.config, args.set)
     flags = {"total_timesteps": args.total_timesteps, "device": args.device}
     return with_values(config, {k: v for k, v in flags.items() if v is not None}, "command line")
+
+
+def default_preset() -> str:
+    """``paper`` where torch sees a CUDA GPU, else ``cpu``: the paper's 2x2048 networks and 1M
+    steps would take about two days on a CPU (``estimated_seconds``)."""
+    return "paper" if torch.cuda.is_available() else "cpu"
+
+
+# README "Agents" and "Speed", measured on the project's shared 2-core Xeon VM, CPU only: G-PAYN
+# at the cpu preset trains at 64 env steps/s on one core, with one 2x256 SAC update per env step
+# (122-172 updates/s at 2 threads: ~147); a 2x2048 update on the state runs at 5.9-6.6/s
+UPDATE_S = {(256, 256): 1 / 147, (2048, 2048): 1 / 6.2}  # seconds of one update, by hidden_sizes
+STEP_S = 1 / 64 - UPDATE_S[256, 256]  # seconds of a training env step besides its updates
+
+
+def estimated_seconds(config: Config, device: torch.device, features: str) -> float | None:
+    """Wall time of a run's env steps estimated from the measured figures above (the env step,
+    then ``gradient_steps / train_freq`` updates per step): 26 min for the cpu preset, 47 h for
+    the paper preset on the CPU. None where nothing was measured: a GPU, visual features, other
+    network widths. A figure of one machine: its load moves it by a factor of 2 or more."""
+    if device.type != "cpu" or features != "none" or config.hidden_sizes not in UPDATE_S:
+        return None
+    updates = config.gradient_steps / config.train_freq
+    return config.total_timesteps * (STEP_S + updates * UPDATE_S[config.hidden_sizes])
+
+
+def plan_line(preset: str | None, config: Config, device: torch.device, features: str) -> str:
+    """The first line of a new training run: the preset (why, when picked) and its wall time."""
+    name, why = preset or default_preset(), ""
+    if preset is None and name == "paper":
+        why = " (no --preset given: a CUDA GPU is here)"
+    elif preset is None:
+        why = " (no --preset given: no CUDA GPU here; --preset paper for the paper's settings)"
+    seconds = estimated_seconds(config, device, features)
+    if seconds is None:
+        estimate = "no wall-time estimate: no rate was measured for this device and network"
+    else:
+        rate = config.total_timesteps / seconds
+        estimate = (
+            f"about {_duration(seconds)} at ~{rate:.0f} env steps/s, an estimate from the rates "
+            "measured on a 2-core CPU (README)"
+        )
+    return (
+        f"preset {name}{why}: {config.total_timesteps:,} env steps, {estimate}; "
+        "the progress bar shows this machine's rate"
+    )
+
+
+def _duration(seconds: float) -> str:
+    """Seconds as a person reads them: 45 s, 26 min, 47 h."""
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    return f"{seconds / 60:.0f} min" if seconds < 3600 else f"{seconds / 3600:.0f} h"
 
 
 def seed_everything(seed: int) -> None:
@@ -114,7 +184,11 @@ def train(args: argparse.Namespace) -> Path:
         or Path("runs") / f"{method.name}-{(args.obj or args.env).replace(',', '+')}-{args.seed}"
     )
     last = out / LAST
-    resumed = load_checkpoint(last) if check_arguments(args, method, out) else None
+    resumed = None
+    if check_arguments(args, method, out):
+        resumed, note = load_resumable(out)
+        if note:
+            print(note, file=sys.stderr)
     if resumed is not None:
         if resumed["method"] != method.name:
             raise ConfigError(
@@ -131,13 +205,21 @@ def train(args: argparse.Namespace) -> Path:
         base = load_checkpoint(args.base) if method.needs_base else None
     spec = EnvSpec(
         args.env, args.obj, args.max_episode_steps, args.features, args.weights,
-        config.hand_frame_obs, config.ik_failure,
+        config.hand_frame_obs, config.ik_failure, config.grasp_planner, config.vgn_weights or None,
     )  # fmt: skip
     seed_everything(args.seed)
-    if config.torch_threads:
-        torch.set_num_threads(config.torch_threads)
     device = resolve_device(config.device)
-    ctx = Context(config, device, args.seed, lambda obj: make_env(spec, obj, str(device)), base)
+    if resumed is None and method.trains:
+        print(plan_line(args.preset, config, device, args.features), flush=True)
+    torch.set_num_threads(resolve_threads(config.torch_threads, config.hidden_sizes, device))
+    ctx = Context(
+        config,
+        device,
+        args.seed,
+        lambda obj: make_env(spec, obj, str(device)),
+        base,
+        progress=not args.no_progress,
+    )
     eval_env = method.wrap_env(make_env(spec, None, str(device)), ctx)
     env = method.wrap_env(make_env(spec, None, str(device)), ctx) if method.trains else None
     # the folder is written only now that the config, base and envs are known to be good
@@ -184,7 +266,7 @@ def train(args: argparse.Namespace) -> Path:
     def save(wall_time: float) -> None:
         progress = {"trainer": trainer.state_dict(), "wall_time": wall_time}
         kept = buffer if config.save_buffer else None
-        save_checkpoint(last, checkpoint_contents(agent, kept, progress, env, meta))
+        save_checkpoint(last, checkpoint_contents(agent, kept, progress, env, meta), out / PREVIOUS)
 
     log = MetricsLog(out, hparams, resume_step=trainer.step if resumed else None)
     policy = lambda obs: agent.act(flatten(obs), deterministic=True)  # noqa: E731

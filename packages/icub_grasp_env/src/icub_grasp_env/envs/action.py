@@ -6,7 +6,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from icub_grasp_env.errors import InvalidActionError
+
 CARTESIAN_DIM = 6
+CARTESIAN_NAMES = ("x", "y", "z", "yaw", "pitch", "roll")
 POSITION_STEP = 0.002  # m per unit action along x, y, z
 ROTATION_STEP = 0.01  # rad per unit action of yaw, pitch, roll
 FINGER_STEP = 0.2  # rad per unit action of a hand motor
@@ -28,14 +31,35 @@ class ActionMapping:
         self.ctrl_low = np.asarray(ctrl_low, dtype=np.float64)
         self.ctrl_high = np.asarray(ctrl_high, dtype=np.float64)
         self.dim = self.scales.size
+        self.names = (*CARTESIAN_NAMES, *motor_names)  # what each entry drives, for errors
 
     def scale(self, action: np.ndarray) -> np.ndarray:
         """The action (as float64) clipped to [-1, 1] times the step sizes (dx..droll, motors).
 
         A float64 copy clipped in place by plain ufuncs (no casting ufunc, no np.clip): this runs
-        every env step.
+        every env step. An action of another shape, or with a NaN or infinite entry, raises
+        `InvalidActionError` (a ValueError) naming it, before anything is changed: a NaN
+        would otherwise reach MuJoCo's controls (and clipping would turn an inf into a full step).
         """
-        scaled = np.array(action, dtype=np.float64)
+        try:
+            scaled = np.array(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidActionError(
+                f"action of type {type(action).__name__} cannot be read as numbers; expected "
+                f"an array of shape ({self.dim},)"
+            ) from None
+        if scaled.shape != self.scales.shape:
+            batch = " (one env's action; a batch of them goes to a vector env)" * (scaled.ndim > 1)
+            raise InvalidActionError(
+                f"action of shape {scaled.shape}: expected shape ({self.dim},){batch}"
+            )
+        if not np.isfinite(scaled).all():
+            bad = np.flatnonzero(~np.isfinite(scaled))
+            first, more = int(bad[0]), f" (and {bad.size - 1} more)" if bad.size > 1 else ""
+            raise InvalidActionError(
+                f"action entry {first} ({self.names[first]}) is {scaled[first]}{more}: every "
+                f"entry of the ({self.dim},) action must be finite, in [-1, 1]"
+            )
         np.maximum(scaled, -1.0, out=scaled)
         np.minimum(scaled, 1.0, out=scaled)
         scaled *= self.scales

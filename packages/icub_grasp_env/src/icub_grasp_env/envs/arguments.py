@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from icub_grasp_env.envs.grasp_planners import PLANNERS, GraspPlanner
+from icub_grasp_env.envs.grasp_planners import PLANNERS, GraspPlanner, ViewGraspPlanner
 from icub_grasp_env.errors import InvalidArgumentError
 from icub_grasp_env.objects import object_sets
 
@@ -44,15 +44,30 @@ def object_choices(obj: str | Path | Sequence[str | Path]) -> list[str]:
     )
 
 
-def grasp_planner(planner: str | GraspPlanner) -> GraspPlanner:
-    """A planner instance from its name (or the planner object itself)."""
+def grasp_planner(
+    planner: str | GraspPlanner | ViewGraspPlanner, vgn_weights: str | Path | None = None
+) -> GraspPlanner | ViewGraspPlanner:
+    """A planner instance from its name (or the planner object itself).
+
+    "vgn" loads VGN's weights from `vgn_weights`, else $ICUB_GRASP_VGN_WEIGHTS (a one-line
+    `WeightsFileError` when missing or wrong); `vgn_weights` with another planner is an error.
+    """
+    if vgn_weights is not None and planner != "vgn":
+        raise InvalidArgumentError(
+            f"vgn_weights={str(vgn_weights)!r} is only read with grasp_planner='vgn', got "
+            f"grasp_planner={planner!r}"
+        )
+    if planner == "vgn":
+        from icub_grasp_env.envs.vgn_planner import VGNPlanner  # torch loads only for VGN
+
+        return VGNPlanner(vgn_weights)
     if isinstance(planner, str) and planner in PLANNERS:
         return PLANNERS[planner]()
-    if not isinstance(planner, str) and isinstance(planner, GraspPlanner):
+    if not isinstance(planner, str) and isinstance(planner, (GraspPlanner, ViewGraspPlanner)):
         return planner
     raise InvalidArgumentError(
-        f"grasp_planner={planner!r} is unknown: use one of {sorted(PLANNERS)} or an object with "
-        "plan(points, table_height, rng)"
+        f"grasp_planner={planner!r} is unknown: use one of {sorted([*PLANNERS, 'vgn'])} or an "
+        "object with plan(points, table_height, rng)"
     )
 
 

@@ -66,17 +66,28 @@ class HeadCamera:
 
     def object_points(self, data: mujoco.MjData, geom_ids: np.ndarray) -> np.ndarray:
         """World points (N, 3) of the pixels showing one of `geom_ids` (depth + segmentation)."""
-        renderer = self._renderer(PLANNING_SIZE)
-        renderer.update_scene(data, camera=self.camera_id)
+        depth, segmentation = self.depth_and_segmentation(data, self.camera_id, PLANNING_SIZE)
+        return depth_to_points(
+            depth,
+            segmentation_mask(segmentation, geom_ids),
+            self.fovy,
+            data.cam_xpos[self.camera_id],
+            data.cam_xmat[self.camera_id],
+        )
+
+    def depth_and_segmentation(
+        self, data: mujoco.MjData, camera: int | mujoco.MjvCamera, size: tuple[int, int]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Depth (H, W) and segmentation (H, W, 2) of `camera` (this one's id, or a free one)."""
+        renderer = self._renderer(size)
+        renderer.update_scene(data, camera=camera)
         renderer.enable_segmentation_rendering()
-        mask = segmentation_mask(renderer.render(), geom_ids)
+        segmentation = renderer.render()
         renderer.disable_segmentation_rendering()
         renderer.enable_depth_rendering()
         depth = renderer.render()
         renderer.disable_depth_rendering()
-        return depth_to_points(
-            depth, mask, self.fovy, data.cam_xpos[self.camera_id], data.cam_xmat[self.camera_id]
-        )
+        return depth, segmentation
 
     def frame(self, data: mujoco.MjData) -> np.ndarray:
         """The RGB image (H, W, 3) uint8 at the observation size."""

@@ -16,7 +16,7 @@ from icub_grasp_env.envs.action import ActionMapping
 from icub_grasp_env.envs.camera import HeadCamera
 from icub_grasp_env.envs.contacts import FingertipTouch
 from icub_grasp_env.envs.gaze import GazeTracker
-from icub_grasp_env.envs.grasp_planners import GraspPlanner
+from icub_grasp_env.envs.grasp_planners import GraspPlanner, ViewGraspPlanner
 from icub_grasp_env.envs.observation import (
     OBS_MODES,
     FrameHistory,
@@ -61,9 +61,10 @@ class ICubGraspEnv(gym.Env):
     ## Description
 
     The RESPRECT task (Ceola et al. 2024) in MuJoCo. Each episode places one object on the table
-    in a stable resting pose; a grasp planner (superquadrics by default) reads the object's point
-    cloud from the head camera's depth and segmentation and plans a hand pose; the hand is moved by
-    IK to 5 cm before that pose. The policy then approaches, closes the fingers and lifts.
+    in a stable resting pose; a grasp planner (superquadrics by default, or VGN: see "Grasp
+    planners") reads the object from the head camera's depth and segmentation and plans a hand
+    pose; the hand is moved by IK to 5 cm before that pose. The policy then approaches, closes the
+    fingers and lifts.
 
     ## Action Space
 
@@ -80,14 +81,17 @@ class ICubGraspEnv(gym.Env):
     The cartesian increments add to the last *target* pose of the `r_hand_dh_frame`; IK over the
     torso and right arm (one warm-started damped least-squares iteration) sets the arm servos
     each step. Hand motor targets are the current motor positions plus the increments, clipped to
-    the control ranges. Each env step runs `frame_skip` = 5 physics steps (25 ms).
+    the control ranges. Each env step runs `frame_skip` = 5 physics steps (25 ms). An action with
+    a NaN or infinite entry, or of another shape than (15,), raises `InvalidActionError` (a
+    `ValueError`) naming the entry or the shape, and leaves the simulation untouched.
 
     ## Observation Space
 
     A Dict: `cartesian` (6: hand position in m + yaw, pitch, roll in rad), `joints` (9: hand motor
     positions, the tendon lengths of the actuators), `touch` (5: 1.0 where the thumb, index, middle,
     ring, little fingertip touches the object), `superquadric_center` (3: the planner's estimate of
-    the object centre, fixed for the episode). `obs_mode="pixels"` adds `pixels`, uint8
+    the object centre, fixed for the episode: the superquadric's centre, or with VGN the per-axis
+    median of the head camera's segmented object cloud). `obs_mode="pixels"` adds `pixels`, uint8
     (3, H, W, 3): the head-camera RGB frames t, t-1, t-2, most recent first (at reset, three copies
     of the first frame). `privileged=True` adds `object_pose` (7: position + wxyz quaternion).
     `hand_frame=True` adds `center_in_hand` (3: the superquadric centre in the hand frame, m) and
@@ -128,14 +132,29 @@ class ICubGraspEnv(gym.Env):
     ## Arguments
 
     `obj` (an object name or MJCF path, a list of them, or a set of `object_sets()` such as
-    `"ycb_video"` or `"procedural"`: one is drawn per episode), `grasp_planner` (`"superquadrics"`
-    or a `GraspPlanner`), `obs_mode` (`"state"`, `"pixels"`), `privileged` (False), `hand_frame`
+    `"ycb_video"` or `"procedural"`: one is drawn per episode), `grasp_planner` (`"superquadrics"`,
+    `"vgn"`, or a `GraspPlanner` / `ViewGraspPlanner`), `vgn_weights` (with `"vgn"`: the path of
+    VGN's `vgn_conv.pth`; None: `$ICUB_GRASP_VGN_WEIGHTS`), `obs_mode` (`"state"`, `"pixels"`),
+    `privileged` (False), `hand_frame`
     (False), `ik_failure` (`"terminate"`, `"hold"`),
     `max_episode_steps` (2000), `render_mode` (None, `"rgb_array"`, `"human"`), `image_size`
     ((224, 224), pixel observations), `object_x_range`, `object_y_range` (world metres; default
     `OBJECT_AREA`), `max_reset_attempts` (10), `resting_pose` (`"first"`, `"any"`). Through
     `gym.make`, `max_episode_steps` is the TimeLimit wrapper's (truncation without the -1); pass it
     to the class for the env's own limit.
+
+    ## Grasp planners
+
+    `"superquadrics"` (Vezzani et al. 2017) fits a superquadric to the head camera's object cloud
+    and plans hand poses on it (docs/task.md section 3). `"vgn"` (Breyer et al., CoRL 2020, the
+    paper's second planner) fuses the head camera's depth into VGN's 0.3 m TSDF, runs VGN's network
+    (its published weights, a file you download: `vgn_conv.pth` of the repository ethz-asl/vgn,
+    BSD 3-Clause, copyright ETHZ ASL; never shipped here) and maps its parallel-jaw grasps to
+    hand poses (palm towards the object, thumb opposing the fingers across the jaw); the same IK
+    and pregrasp steps follow (`envs/vgn_planner.py` documents each choice). A missing or wrong
+    weights file is a one-line `WeightsFileError` (an `InvalidArgumentError`) at construction.
+    VGN finds no grasp on the lying pudding box (both its faces are wider than VGN's 8 cm
+    gripper), so its resets end in `PlanningError`.
 
     ## Physics
 
@@ -169,7 +188,7 @@ class ICubGraspEnv(gym.Env):
     def __init__(
         self,
         obj: str | Path | list[str | Path] = "mustard_bottle",
-        grasp_planner: str | GraspPlanner = "superquadrics",
+        grasp_planner: str | GraspPlanner | ViewGraspPlanner = "superquadrics",
         obs_mode: str = "state",
         privileged: bool = False,
         hand_frame: bool = False,
@@ -181,6 +200,7 @@ class ICubGraspEnv(gym.Env):
         object_y_range: tuple[float, float] = OBJECT_AREA["y"],
         max_reset_attempts: int = 10,
         resting_pose: str = "first",
+        vgn_weights: str | Path | None = None,
     ):
         arguments.choice("obs_mode", obs_mode, OBS_MODES)
         arguments.choice("resting_pose", resting_pose, RESTING_POSE_MODES)
@@ -192,7 +212,7 @@ class ICubGraspEnv(gym.Env):
         self.max_episode_steps = arguments.positive_int("max_episode_steps", max_episode_steps)
         self.max_reset_attempts = arguments.positive_int("max_reset_attempts", max_reset_attempts)
         self.image_size = arguments.image_size(image_size)
-        self.planner = arguments.grasp_planner(grasp_planner)
+        self.planner = arguments.grasp_planner(grasp_planner, vgn_weights)
         self.placement = Placement(
             arguments.band("object_x_range", object_x_range, TABLE_X),
             arguments.band("object_y_range", object_y_range, TABLE_Y),

@@ -63,6 +63,21 @@ class GraspPlanner(Protocol):
         ...
 
 
+@runtime_checkable
+class ViewGraspPlanner(Protocol):
+    """Plans from depth views of the scene (the head camera's and others it renders itself).
+
+    `views` is an `envs.views.SceneViews` of the settled scene, `points` the head camera's object
+    cloud (world frame). Returns poses best first and the estimated object centre, or None.
+    """
+
+    def plan_views(
+        self, views: Any, points: np.ndarray, table_height: float, rng: np.random.Generator
+    ) -> tuple[list[GraspPose], np.ndarray] | None:
+        """Grasp poses of the `r_hand_dh_frame`, best first, and the object centre (3,)."""
+        ...
+
+
 def grasp_candidates(
     planner: GraspPlanner, points: np.ndarray, table_height: float, rng: np.random.Generator
 ) -> tuple[list[GraspPose], np.ndarray] | None:
@@ -124,4 +139,5 @@ class SuperquadricPlanner:
 
 
 PLANNERS: dict[str, type] = {"superquadrics": SuperquadricPlanner}
-"""Planner names accepted by the env's `grasp_planner` argument."""
+"""Planners made without arguments by name; the env's `grasp_planner` also takes "vgn"
+(`envs.vgn_planner.VGNPlanner`, which needs its weights file)."""

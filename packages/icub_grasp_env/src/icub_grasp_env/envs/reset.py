@@ -12,9 +12,10 @@ import numpy as np
 
 from icub_grasp_env.envs.camera import HeadCamera
 from icub_grasp_env.envs.gaze import look_at
-from icub_grasp_env.envs.grasp_planners import GraspPlanner, grasp_candidates
+from icub_grasp_env.envs.grasp_planners import GraspPlanner, ViewGraspPlanner, grasp_candidates
 from icub_grasp_env.envs.placement import Placement
 from icub_grasp_env.envs.scene import Scene
+from icub_grasp_env.envs.views import SceneViews
 from icub_grasp_env.errors import PlanningError
 from icub_grasp_env.objects import ObjectAsset
 from icub_grasp_env.planning import GraspPose, IKSolver, pregrasp_pose
@@ -91,7 +92,11 @@ class EpisodeStarter:
     """Runs the reset procedure on one scene with bounded retries."""
 
     def __init__(
-        self, scene: Scene, camera: HeadCamera, planner: GraspPlanner, placement: Placement
+        self,
+        scene: Scene,
+        camera: HeadCamera,
+        planner: GraspPlanner | ViewGraspPlanner,
+        placement: Placement,
     ):
         self.scene, self.camera, self.planner, self.placement = scene, camera, planner, placement
         ids = scene.ids
@@ -145,10 +150,22 @@ class EpisodeStarter:
         mujoco.mj_forward(scene.model, data)
         settle(scene.model, data, ids.object_qvel)
         mujoco.mj_forward(scene.model, data)
-        points = self.camera.object_points(data, self.object_geoms)
+        views = None  # a planner that fuses depth views renders them from the scene itself
+        if isinstance(self.planner, ViewGraspPlanner):
+            views = SceneViews(self.camera, scene.model, data, self.object_geoms, ids.table_geom)
+        points = (
+            views.head().object_points()
+            if views is not None
+            else self.camera.object_points(data, self.object_geoms)
+        )
         if len(points) < MIN_POINTS:
             return {"object not in the head camera's view"}
-        planned = grasp_candidates(self.planner, points, self.placement.table_height, rng)
+        table_height = self.placement.table_height
+        planned = (
+            self.planner.plan_views(views, points, table_height, rng)
+            if views is not None
+            else grasp_candidates(self.planner, points, table_height, rng)
+        )
         if planned is None:
             return {"no grasp pose"}
         grasps, center = planned

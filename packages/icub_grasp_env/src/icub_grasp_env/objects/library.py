@@ -1,59 +1,99 @@
-"""List and resolve objects: the user's converted library first, then the built-in objects."""
+"""List and resolve objects: the user's converted library first, then the built-in objects.
+
+The user's manifest is read leniently: an entry that fails its checks (`entry_check`) is left
+out of the listing and named, one line each, in the warnings and by `python -m
+icub_grasp_env.objects`; resolving it raises that line. A manifest that cannot be read at all
+hides the user's objects only: the built-in ones (the paper proxies, the procedural set) come
+from their own cache and resolve as before, with a warning.
+"""
 
 from __future__ import annotations
 
 import difflib
 import logging
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from asset_convert.errors import AssetConvertError
-from asset_convert.objects.manifest import read_manifest
+from asset_convert.objects.manifest import MANIFEST_NAME, read_manifest
 from asset_convert.objects.ycb_table import YCB_VIDEO, short_name
 
 from icub_grasp_env.errors import ObjectLibraryError, UnknownObjectError
 from icub_grasp_env.objects.asset import ObjectAsset
 from icub_grasp_env.objects.builtin import builtin_library, ensure_builtin, is_builtin
+from icub_grasp_env.objects.entry_check import entry_problem
 from icub_grasp_env.objects.file_asset import file_asset
 from icub_grasp_env.objects.procedural import procedural_names
 from icub_grasp_env.objects.proxies import PROXY_NAMES
 from icub_grasp_env.paths import assets_dir
 
 logger = logging.getLogger(__name__)
-_announced: set[str] = set()  # scan-or-proxy choices already logged (their messages)
+_announced: set[str] = set()  # messages already logged (proxy choices, library problems)
 
 
-def user_entries() -> dict[str, dict]:
-    """The entries of the user's library ($ICUB_GRASP_ASSETS or the data dir); empty if none."""
+@dataclass(frozen=True)
+class UserLibrary:
+    """The user's library as read now: the usable objects and what is wrong with the rest."""
+
+    assets: dict[str, ObjectAsset] = field(default_factory=dict)
+    problems: dict[str, str] = field(default_factory=dict)  # entry name -> one-line message
+    error: str | None = None  # why the manifest as a whole cannot be read
+
+    def messages(self) -> list[str]:
+        """Every problem, one line each: the manifest's, else each bad entry's."""
+        return [self.error] if self.error else [self.problems[k] for k in sorted(self.problems)]
+
+
+def user_library() -> UserLibrary:
+    """The user's library ($ICUB_GRASP_ASSETS or the data dir), each entry checked; its problems
+    are logged once per process as warnings."""
+    library = assets_dir()
     try:
-        return read_manifest(assets_dir())
+        entries = read_manifest(library)
     except AssetConvertError as exc:
-        raise ObjectLibraryError(str(exc)) from exc
+        found = UserLibrary(error=str(exc))
+    else:
+        assets, problems = {}, {}
+        for key, entry in entries.items():
+            problem = entry_problem(library, key, entry)
+            if problem is None:
+                assets[key] = ObjectAsset.from_entry(library, entry)
+            else:
+                problems[key] = (
+                    f"{library / MANIFEST_NAME}: object {key!r}: {problem}; fix or remove the "
+                    "entry, or convert the object again"
+                )
+        found = UserLibrary(assets, problems)
+    for message in found.messages():
+        _announce(message, logging.WARNING)
+    return found
 
 
 def object_sets() -> dict[str, list[str]]:
-    """Named object sets: the paper's seven, the procedural set, and the user's library."""
+    """Named object sets: the paper's seven, the procedural set, and the user's usable objects."""
     return {
         "ycb_video": [row.short_name for row in YCB_VIDEO],
         "procedural": procedural_names(),
-        "library": sorted(user_entries()),
+        "library": sorted(user_library().assets),
     }
 
 
 def list_objects() -> list[str]:
     """Every name `resolve` accepts (besides full YCB ids and MJCF paths)."""
-    return sorted(set(user_entries()) | set(PROXY_NAMES) | set(procedural_names()))
+    return sorted(set(user_library().assets) | set(PROXY_NAMES) | set(procedural_names()))
 
 
-def _find_user(name: str, entries: dict[str, dict]) -> dict | None:
-    """The user's entry called `name`, or whose id or short name it is."""
-    if name in entries:
-        return entries[name]
+def _find_user(name: str, found: UserLibrary) -> str | None:
+    """The user's entry called `name`, or whose id or short name it is (usable or not)."""
     short = short_name(name)
-    return next((e for e in entries.values() if name == e.get("id") or short == e["name"]), None)
+    for key in (name, short):
+        if key in found.assets or key in found.problems:
+            return key
+    return next((k for k, a in found.assets.items() if a.object_id == name), None)
 
 
 def _announce(text: str, level: int) -> None:
-    """Log once per process which model a paper object resolved to."""
+    """Log `text` once per process (a library problem, the model a paper object resolved to)."""
     if text not in _announced:
         _announced.add(text)
         logger.log(level, text)
@@ -64,21 +104,25 @@ def resolve(name_or_path: str | Path) -> ObjectAsset:
     text = str(name_or_path)
     if text.endswith(".xml"):
         return file_asset(Path(text))
-    entries = user_entries()
-    entry = _find_user(text, entries)
+    found = user_library()
+    key = _find_user(text, found)
     short = short_name(text)
-    if entry is not None:
-        if entry["name"] in PROXY_NAMES:
-            _announce(
-                f"{entry['name']}: using the converted model in {assets_dir()}",
-                logging.INFO,
-            )
-        return ObjectAsset.from_entry(assets_dir(), entry)
+    if key in found.problems:
+        raise ObjectLibraryError(found.problems[key])
+    if key is not None:
+        if key in PROXY_NAMES:
+            _announce(f"{key}: using the converted model in {assets_dir()}", logging.INFO)
+        return found.assets[key]
     if is_builtin(short):
         if short in PROXY_NAMES:
+            reason = (
+                f"the library's manifest in {assets_dir()} cannot be read"
+                if found.error
+                else f"no converted scan in {assets_dir()}"
+            )
             _announce(
-                f"{short}: no converted scan in {assets_dir()}; using the built-in "
-                "shape proxy (asset-convert ycb <YCB folder> adds the scan)",
+                f"{short}: {reason}; using the built-in shape proxy (asset-convert ycb <YCB "
+                "folder> adds the scan)",
                 logging.WARNING,
             )
         return ObjectAsset.from_entry(builtin_library(), ensure_builtin(short))
@@ -89,4 +133,6 @@ def resolve(name_or_path: str | Path) -> ObjectAsset:
         if close
         else "`python -m icub_grasp_env.objects` lists the known ones"
     )
+    if found.error:
+        raise ObjectLibraryError(f"unknown object {text!r}; {hint}; and {found.error}")
     raise UnknownObjectError(f"unknown object {text!r}; {hint}")

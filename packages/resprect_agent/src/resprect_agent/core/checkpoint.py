@@ -1,7 +1,13 @@
-"""What a checkpoint holds (one function lists it), atomic writing, loading with one-line errors."""
+"""What a checkpoint holds (one function lists it), atomic writing, loading with one-line errors.
+
+A run keeps two checkpoints: ``checkpoints/last.pt`` and the one before it,
+``checkpoints/previous.pt``, so that a latest file damaged after it was written (a disk filled,
+a copy cut short) does not take the run's weights with it: ``load_resumable`` falls back to it.
+"""
 
 from __future__ import annotations
 
+import os
 import random
 from pathlib import Path
 from typing import Any
@@ -99,15 +105,25 @@ AGENT_PARTS = (
 )
 
 
-def save_checkpoint(path: Path, contents: dict[str, Any]) -> None:
-    """Write a temporary file in the same folder, then rename: never a partial file at ``path``."""
+def save_checkpoint(path: Path, contents: dict[str, Any], previous: Path | None = None) -> None:
+    """Write a temporary file in the same folder, then rename: never a partial file at ``path``.
+
+    With ``previous``, the file at ``path`` becomes ``previous`` once the new one is complete on
+    disk (renames only: no copy of a buffer-sized file); a run killed between the two renames
+    leaves ``previous`` and no ``path``, which ``load_resumable`` handles.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_file(path, fsync=True) as f:  # `.last.pt.<hex>.tmp`: train.py's stale glob
+    with atomic_file(path) as f:  # `.last.pt.<hex>.tmp`: train.py's stale glob
         torch.save(contents, f)
+        f.flush()
+        os.fsync(f.fileno())  # here: the helper's fsync=True would come after the rotation
+        if previous is not None and path.exists():
+            os.replace(path, previous)
 
 
 LAST = Path("checkpoints") / "last.pt"  # a run folder's checkpoint
+PREVIOUS = Path("checkpoints") / "previous.pt"  # the one before it (save_checkpoint's previous)
 
 
 def load_checkpoint(path: Path) -> dict[str, Any]:
@@ -130,3 +146,26 @@ def load_checkpoint(path: Path) -> dict[str, Any]:
     if not isinstance(contents, dict) or contents.get("format") != FORMAT:
         raise CheckpointError(f"checkpoint {path} is not a {FORMAT} file")
     return contents
+
+
+def load_resumable(run: Path) -> tuple[dict[str, Any], str | None]:
+    """The contents of a run folder's latest readable checkpoint, and a one-line note when it is
+    ``PREVIOUS`` because ``LAST`` is missing or unreadable (None when ``LAST`` was read).
+
+    After a fallback the previous checkpoint is renamed to ``LAST``: the unreadable file is
+    dropped, and the next save keeps this one as the previous again (instead of the damaged one).
+    """
+    last, previous = run / LAST, run / PREVIOUS
+    try:
+        return load_checkpoint(last), None
+    except CheckpointError as err:
+        if not previous.is_file():
+            raise
+        latest = str(err).partition(";")[0]  # what is wrong with it, less the advice
+    try:
+        contents = load_checkpoint(previous)
+    except CheckpointError as err:
+        raise CheckpointError(f"{latest}; {str(err).partition(';')[0]}") from None
+    os.replace(previous, last)
+    note = f"resuming from {previous.name}, the checkpoint before it (renamed {last.name})"
+    return contents, f"warning: {latest}; {note}"

@@ -68,7 +68,16 @@ class Trainer:
                 self.obs = None
             self.step += 1
             if self.step >= cfg.learning_starts and self.step % cfg.train_freq == 0:
-                self.losses = self.agent.train(self.buffer, cfg.gradient_steps)
+                self.losses = self._train(cfg.gradient_steps)
+
+    def _train(self, gradient_steps: int) -> dict[str, Any]:
+        """SAC updates, or during ``critic_burn_in`` critic updates alone (the actor fixed)."""
+        if self.step > self.config.critic_burn_in:
+            return self.agent.train(self.buffer, gradient_steps)
+        batch_size = self.config.batch_size
+        for _ in range(gradient_steps):
+            critic_loss = self.agent.evaluate_policy(self.buffer.sample(batch_size))
+        return {"critic_loss": critic_loss}
 
     @property
     def between_episodes(self) -> bool:

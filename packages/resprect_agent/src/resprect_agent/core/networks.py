@@ -66,6 +66,15 @@ class Actor(nn.Module):
         self._trunk_layers = dense.linears(self.trunk)
 
     @torch.no_grad()
+    def set_constant(self, std: float) -> None:
+        """The same Gaussian for every state: mean 0 (before the tanh) and ``std``; the heads'
+        weights are zero, so their gradients still flow from the trunk's features."""
+        for head in (self.mean, self.log_std):
+            head.weight.zero_()
+        self.mean.bias.zero_()
+        self.log_std.bias.fill_(math.atanh((math.log(std) - _LOG_STD_MID) / _LOG_STD_HALF_RANGE))
+
+    @torch.no_grad()
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """(sampled action, its log-probability, deterministic action) for a batch."""
         action, log_prob, tape = self.sample(obs)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 
 import numpy as np
 import torch
@@ -19,14 +20,51 @@ from resprect_agent.core.buffer import Batch, ReplayBuffer
 from resprect_agent.core.networks import Actor, TwinCritic
 from resprect_agent.errors import ConfigError
 
-BACKWARDS = ("manual", "autograd")  # config.backward: who computes the update's gradients
+WIDE = 1024  # units: a default run splits narrower networks' updates over at most 2 threads
 
 
 def resolve_device(name: str) -> torch.device:
-    """``auto`` -> cuda when available, else cpu; anything else as torch reads it."""
+    """``auto`` -> cuda when available, else cpu; anything else as torch reads it. A CUDA
+    device that torch cannot see is a one-line error here, before any run starts."""
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(name)
+    device = torch.device(name)
+    if device.type == "cuda":
+        count = torch.cuda.device_count() if torch.cuda.is_available() else 0
+        if (device.index or 0) >= count:
+            raise ConfigError(
+                f"device {name!r}: torch sees {count} CUDA GPU(s) here "
+                f"(torch {torch.__version__}); use --device cpu or auto"
+            )
+    return device
+
+
+def resolve_threads(
+    requested: int, hidden_sizes: tuple[int, ...], device: torch.device, cores: int | None = None
+) -> int:
+    """torch's intra-op threads for a run: ``requested`` when it is > 0, else this rule.
+
+    One thread on CUDA (the CPU only steps the env and feeds the GPU) and for networks under
+    ``WIDE`` units; for wider ones the ``cores`` this process may use (default: its CPU
+    affinity), at most ``OMP_NUM_THREADS`` where that is set. The rule does not read the
+    machine's load, so a seed gives the same run whatever else is running.
+
+    Measured by ``benchmarks/threads_speed.py`` on the project's shared 2-core VM (one SAC update,
+    batch 256, 2 threads against 1): with the other core idle, 1.31x at 2x256 and 1.38x at
+    2x2048; with it busy (another run), 0.26x and 0.58x. Small networks gain little from a
+    second core and lose 4x when it is busy (torch's own default takes every core: a G-PAYN run
+    with the other core busy made 11 env steps/s, against 78 at 1 thread); wide ones gain more.
+    With ``OMP_NUM_THREADS=1`` exported, 2 threads ran the 2x256 update at 0.02x.
+    """
+    if requested > 0:
+        return requested
+    if device.type == "cuda" or max(hidden_sizes) < WIDE:
+        return 1
+    if cores is None:
+        usable = getattr(os, "sched_getaffinity", None)  # Linux: the cores this process may use
+        cores = len(usable(0)) if usable else os.cpu_count() or 1
+    omp = os.environ.get("OMP_NUM_THREADS", "")
+    return min(cores, int(omp)) if omp.isdigit() and int(omp) > 0 else cores
 
 
 class CriticInputs:
@@ -82,10 +120,6 @@ class SAC:
         critic_obs_index: np.ndarray | None = None,
         base_index: np.ndarray | None = None,
     ) -> None:
-        if config.backward not in BACKWARDS:
-            raise ConfigError(
-                f"backward is {config.backward!r}; choose one of: {', '.join(BACKWARDS)}"
-            )
         self.config, self.device = config, device
         low = torch.as_tensor(act_low, dtype=torch.float32, device=device)
         high = torch.as_tensor(act_high, dtype=torch.float32, device=device)
@@ -205,18 +239,24 @@ class SAC:
         the actor's deterministic action (TD3+BC's loss and scale, Fujimoto & Gu 2021: cloning
         the mean leaves the policy's spread to the entropy term); with ``bc_q_filter`` only over
         the rows whose demonstration action the critics (before this step) value above the
-        actor's (the Q filter of Nair et al. 2018).
+        actor's (the Q filter of Nair et al. 2018). With ``residual_penalty`` also
+        ``residual_penalty * mean|Q| * mean(mu^2)`` over every row: for the residual methods mu
+        is the residual, kept near zero (the base) where the critics give no reason to move.
         """
-        k = batch.demos
-        if not (self.config.bc_weight and k):
-            return q_pi.new_zeros(()), None
-        error = deterministic[:k] - batch.actions[:k]
-        if self.config.bc_q_filter:
-            error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
-        weight = self.config.bc_weight * q_pi.abs().mean() / error.numel()
-        grad = torch.zeros_like(deterministic)
-        grad[:k] = 2.0 * weight * error
-        return weight * error.square().sum(), grad
+        loss, grad, k = q_pi.new_zeros(()), None, batch.demos
+        if self.config.bc_weight and k:
+            error = deterministic[:k] - batch.actions[:k]
+            if self.config.bc_q_filter:
+                error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
+            weight = self.config.bc_weight * q_pi.abs().mean() / error.numel()
+            grad = torch.zeros_like(deterministic)
+            grad[:k] = 2.0 * weight * error
+            loss = weight * error.square().sum()
+        if self.config.residual_penalty:
+            weight = self.config.residual_penalty * q_pi.abs().mean() / deterministic.numel()
+            grad = 2.0 * weight * deterministic + (0.0 if grad is None else grad)
+            loss = loss + weight * deterministic.square().sum()
+        return loss, grad
 
     def clone(self, batch: Batch) -> torch.Tensor:
         """One behaviour-cloning step of the actor alone (autograd): the mean squared error of

@@ -80,12 +80,13 @@ def _behaviour_cloning(
     q_data: torch.Tensor,
     q_pi: torch.Tensor,
 ) -> torch.Tensor:
-    """``SAC._behaviour_cloning``'s term, differentiable in the deterministic action only."""
-    k = batch.demos
-    if not (agent.config.bc_weight and k):
-        return q_pi.new_zeros(())
-    error = deterministic[:k] - batch.actions[:k]
-    if agent.config.bc_q_filter:
-        error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
-    squared = error.square()
-    return agent.config.bc_weight * q_pi.abs().mean() * squared.mean()
+    """``SAC._behaviour_cloning``'s terms, differentiable in the deterministic action only."""
+    config, k, loss = agent.config, batch.demos, q_pi.new_zeros(())
+    if config.bc_weight and k:
+        error = deterministic[:k] - batch.actions[:k]
+        if config.bc_q_filter:
+            error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
+        loss = config.bc_weight * q_pi.abs().mean() * error.square().mean()
+    if config.residual_penalty:
+        loss = loss + config.residual_penalty * q_pi.abs().mean() * deterministic.square().mean()
+    return loss

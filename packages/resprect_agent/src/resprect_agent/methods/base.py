@@ -27,6 +27,7 @@ class Context:
     seed: int
     make_env: Callable[[str | None], gym.Env]  # object name (None: the run's --obj) -> a new env
     base: dict[str, Any] | None = None  # the base checkpoint's contents, for methods that need one
+    progress: bool = False  # show progress bars of long work before training (--no-progress)
 
 
 def new_agent(flatten: ObsFlattener, env: gym.Env, ctx: Context, **critic_inputs: Any) -> SAC:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import numpy as np
+from tqdm import tqdm
+
 from resprect_agent.config import Config
 from resprect_agent.core.buffer import ReplayBuffer
 from resprect_agent.core.demo_mix import DemonstrationMix
@@ -45,7 +48,8 @@ class GPAYNMethod(Method):
         return DemonstrationMix(online, demos, cfg.demo_batch_share)
 
     def before_training(self, trainer: Trainer, ctx: Context) -> None:
-        """Roll out the demonstrations into the trainer's buffer (not counted as env steps),
+        """Roll out the demonstrations into the trainer's buffer (not counted as env steps; with
+        ``demo_noise`` their actions perturbed, which the closed-loop demonstrator corrects),
         then clone them into the actor for ``gpayn_pretrain_steps`` gradient steps and train the
         critics on that cloned policy (the actor fixed) for as many.
 
@@ -55,20 +59,29 @@ class GPAYNMethod(Method):
         policy (mustard proxy: 7 of 10 evaluation lifts after cloning, 0 of 5 at 5k steps).
         """
         policy, env, flatten = demonstration_policy(ctx.config), trainer.env, trainer.flatten
-        buffer = trainer.buffer
+        buffer, cfg = trainer.buffer, ctx.config
+
+        def steps(n: int, what: str, unit: str) -> tqdm:
+            return tqdm(range(n), what, unit=unit, disable=not ctx.progress or not n)
+
         add = buffer.add_demonstration if isinstance(buffer, DemonstrationMix) else buffer.add
         obs, _ = env.reset(seed=ctx.seed + 1_000_000)
         policy.reset(env)
-        for _ in range(ctx.config.gpayn_demo_transitions):
+        noise = np.random.default_rng(ctx.seed + 1_000_000)
+        low, high = env.action_space.low, env.action_space.high
+        for _ in steps(cfg.gpayn_demo_transitions, "demonstrations", "step"):
             action = policy.act(obs)
+            if cfg.demo_noise:  # the executed action is stored: the critics see what happened
+                action = action + cfg.demo_noise * noise.standard_normal(action.shape)
+                action = np.clip(action, low, high).astype(np.float32)
             next_obs, reward, terminated, truncated, _ = env.step(action)
             add(flatten(obs), action, reward, flatten(next_obs), terminated)
             obs = next_obs
             if terminated or truncated:
                 obs, _ = env.reset()
                 policy.reset(env)
-        agent, steps, size = trainer.agent, ctx.config.gpayn_pretrain_steps, ctx.config.batch_size
-        for _ in range(steps):
+        agent, size = trainer.agent, cfg.batch_size
+        for _ in steps(cfg.gpayn_pretrain_steps, "cloning", "update"):
             agent.clone(buffer.sample(size))
-        for _ in range(steps):
+        for _ in steps(cfg.gpayn_pretrain_steps, "critic pre-training", "update"):
             agent.evaluate_policy(buffer.sample(size))

@@ -6,6 +6,8 @@ from typing import Any
 
 import gymnasium as gym
 
+from resprect_agent.core.flatten import ObsFlattener
+from resprect_agent.core.sac import SAC
 from resprect_agent.methods.base import Context, Method
 from resprect_agent.methods.base_policy import base_policy_for
 from resprect_agent.methods.residual_wrapper import ResidualActionWrapper
@@ -21,6 +23,12 @@ class ResidualMethod(Method):
         """Wrap so observations carry the frozen base action and actions are residuals."""
         assert ctx.base is not None
         return ResidualActionWrapper(env, base_policy_for(env, ctx.base, ctx.device))
+
+    def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
+        """With ``residual_init_std`` the residual starts at mean 0 with that std everywhere:
+        its deterministic actions are the base's, its samples spread around them."""
+        if ctx.config.residual_init_std:
+            agent.actor.set_constant(ctx.config.residual_init_std)
 
     def base_record(self, env: gym.Env, ctx: Context) -> dict[str, Any] | None:
         """The frozen base actor, so the checkpoint is evaluable on its own."""

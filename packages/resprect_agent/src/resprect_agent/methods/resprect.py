@@ -32,8 +32,10 @@ class ResprectMethod(ResidualMethod):
         )
 
     def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
-        """Critics, target critics and critic optimiser from the base; actor random; alpha reset."""
+        """Critics, target critics and critic optimiser from the base; actor random (or constant,
+        ``residual_init_std``); alpha reset."""
         assert ctx.base is not None
         require_same_networks(ctx, "resprect")
+        super().warm_start(agent, flatten, env, ctx)
         load_agent_state(agent, ctx.base, ("critic", "critic_target", "critic_optimizer"))
         agent.reset_entropy()

@@ -1,4 +1,8 @@
-"""Convert many objects: skip unchanged ones, a progress bar, optionally in parallel processes."""
+"""Convert many objects: skip unchanged ones, a progress bar, optionally in parallel processes.
+
+A batch goes on past an object that fails (its reason is kept in its `Outcome`); the caller
+reports the failures at the end. Each run first removes the temporary folders that killed
+conversions left in the library (`asset_convert.atomic.remove_stale_folders`: a pid rule)."""
 
 from __future__ import annotations
 
@@ -12,6 +16,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from asset_convert.atomic import remove_stale_folders
+from asset_convert.errors import AssetConvertError
 from asset_convert.objects.manifest import hash_files, is_current
 from asset_convert.objects.options import ConvertOptions
 from asset_convert.objects.pipeline import convert_object
@@ -36,12 +42,35 @@ class Outcome:
     skipped: bool
     seconds: float
     parts: int | None
+    error: str | None = None  # why it failed (one line); None: converted or skipped
 
     def __str__(self) -> str:
+        if self.error is not None:
+            return f"{self.name}: FAILED: {self.error}"
         if self.skipped:
             return f"{self.name}: unchanged, skipped ({self.seconds:.1f} s)"
         plural = "" if self.parts == 1 else "s"
         return f"{self.name}: {self.parts} collision part{plural} ({self.seconds:.1f} s)"
+
+
+def scale_key(scale: float | None) -> str:
+    """The part of a job's hash key that a given --scale adds (none without one)."""
+    return "" if scale is None else f",scale={scale!r}"
+
+
+def failure(name: str, exc: Exception, seconds: float = 0.0) -> Outcome:
+    """The outcome of a job that raised `exc`: its message on one line."""
+    text = str(exc) if isinstance(exc, AssetConvertError) else f"{type(exc).__name__}: {exc}"
+    return Outcome(name, skipped=False, seconds=seconds, parts=None, error=" ".join(text.split()))
+
+
+def attempt(job: Job, library: Path, options: ConvertOptions) -> Outcome:
+    """`run_job`, with an error of this object turned into its failed outcome."""
+    start = time.perf_counter()
+    try:
+        return run_job(job, library, options)
+    except Exception as exc:  # one bad object must not stop the batch; reported at the end
+        return failure(job.name, exc, time.perf_counter() - start)
 
 
 def run_job(job: Job, library: Path, options: ConvertOptions) -> Outcome:
@@ -60,7 +89,10 @@ def run_jobs(
     jobs: list[Job], library: Path, options: ConvertOptions, n_jobs: int = 1
 ) -> list[Outcome]:
     """Run `jobs` into `library` with a progress bar (on a terminal) and a line per finished
-    object (always, flushed, so that logs show progress too), `n_jobs` processes at a time."""
+    object (always, flushed, so that logs show progress too), `n_jobs` processes at a time; every
+    job is tried, failed ones included in the outcomes."""
+    for path in remove_stale_folders(Path(library)):
+        print(f"removed {path.name}, left by a killed conversion")
     outcomes: list[Outcome] = []
 
     def done(outcome: Outcome, bar: tqdm) -> None:
@@ -73,11 +105,15 @@ def run_jobs(
         if n_jobs <= 1:
             for job in jobs:
                 bar.set_postfix_str(job.name)
-                done(run_job(job, library, options), bar)
+                done(attempt(job, library, options), bar)
             return outcomes
         context = multiprocessing.get_context("spawn")  # CoACD / MuJoCo threads do not survive fork
         with ProcessPoolExecutor(max_workers=n_jobs, mp_context=context) as pool:
-            futures = [pool.submit(run_job, job, library, options) for job in jobs]
+            futures = {pool.submit(attempt, job, library, options): job for job in jobs}
             for future in as_completed(futures):
-                done(future.result(), bar)
+                try:
+                    outcome = future.result()
+                except Exception as exc:  # the worker process died (killed, out of memory)
+                    outcome = failure(futures[future].name, exc)
+                done(outcome, bar)
     return outcomes

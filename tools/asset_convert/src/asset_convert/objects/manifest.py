@@ -17,27 +17,51 @@ FORMAT_VERSION = 1
 
 
 def read_manifest(library: Path) -> dict[str, dict]:
-    """The entries of `library` by object name; empty when the library does not exist yet."""
+    """The entries of `library` by object name (as stored: each entry is checked by its reader);
+    empty when the library does not exist yet. A manifest that is no JSON object of this format
+    is an error, so that no writer replaces a newer or foreign one."""
     path = Path(library) / MANIFEST_NAME
     if not path.is_file():
         return {}
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-        return dict(data["objects"])
-    except (ValueError, KeyError, TypeError) as exc:
+    except ValueError as exc:  # bad JSON or bad UTF-8
         raise AssetConvertError(
             f"{path}: not a valid object manifest ({exc}); delete it and convert the objects again"
         ) from exc
+    if not isinstance(data, dict) or not isinstance(data.get("objects"), dict):
+        raise AssetConvertError(
+            f'{path}: not an object manifest (no "objects" table); delete it and convert the '
+            "objects again"
+        )
+    if data.get("format") != FORMAT_VERSION:
+        raise AssetConvertError(
+            f"{path}: manifest format {data.get('format')!r} is not the one this asset-convert "
+            f"knows ({FORMAT_VERSION}); use the version that wrote it, or convert the objects "
+            "into a new library"
+        )
+    return dict(data["objects"])
+
+
+def model_path(library: Path, mjcf: object) -> Path | None:
+    """The path an entry's `mjcf` names, resolved (links followed); None unless it is a string
+    leading inside `library` (an entry must not reach out of it: `../../../etc/passwd`)."""
+    if not isinstance(mjcf, str):
+        return None
+    root = Path(library).resolve()
+    path = (root / mjcf).resolve()
+    return path if path.is_relative_to(root) else None
 
 
 def is_current(library: Path, name: str, source_hash: str, options_hash: str) -> bool:
     """True when `name` was converted from this very source with these options and is on disk."""
     entry = read_manifest(library).get(name)
     return (
-        entry is not None
+        isinstance(entry, dict)
         and entry.get("source_hash") == source_hash
         and entry.get("options_hash") == options_hash
-        and (Path(library) / entry["mjcf"]).is_file()
+        and (path := model_path(library, entry.get("mjcf"))) is not None
+        and path.is_file()
     )
 
 

@@ -6,8 +6,8 @@ from functools import partial
 from pathlib import Path
 
 from asset_convert.errors import AssetConvertError
-from asset_convert.objects.batch import Job
-from asset_convert.objects.mesh_io import load_mesh
+from asset_convert.objects.batch import Job, scale_key
+from asset_convert.objects.mesh_io import in_metres, metres_per_unit, read_mesh
 from asset_convert.objects.prepared import PreparedObject
 
 MESH_FILE = "model.obj"
@@ -28,22 +28,33 @@ def object_dirs(src: Path) -> list[Path]:
     return found
 
 
-def prepare(object_dir: Path) -> PreparedObject:
-    """Load one MSO model with its existing convex collision parts (reused unless recomputed)."""
-    parts = [load_mesh(p) for p in sorted(object_dir.glob(COLLISION_GLOB))]
+def prepare(object_dir: Path, scale: float | None = None) -> PreparedObject:
+    """Load one MSO model with its existing convex collision parts (reused unless recomputed),
+    the parts in the model's units (judged from the model, or `scale`)."""
+    path = object_dir / MESH_FILE
+    mesh = read_mesh(path)
+    factor = metres_per_unit(mesh, str(path)) if scale is None else scale
+    given = sorted(object_dir.glob(COLLISION_GLOB))
+    parts = [in_metres(read_mesh(p), factor, str(p)) for p in given]
     return PreparedObject(
         name=object_dir.name,
         object_id=object_dir.name,
         source="mso",
-        mesh=load_mesh(object_dir / MESH_FILE),
+        mesh=in_metres(mesh, factor, str(path)),
         parts=[p.convex_hull for p in parts] or None,
-        origin=str(object_dir / MESH_FILE),
+        origin=str(path),
     )
 
 
-def jobs(src: Path) -> list[Job]:
-    """One job per MSO model under `src`; the hash covers every file of the model folder."""
+def jobs(src: Path, scale: float | None = None) -> list[Job]:
+    """One job per MSO model under `src`; the hash covers every file of the model folder and a
+    given scale."""
     return [
-        Job(d.name, tuple(sorted(p for p in d.iterdir() if p.is_file())), partial(prepare, d))
+        Job(
+            d.name,
+            tuple(sorted(p for p in d.iterdir() if p.is_file())),
+            partial(prepare, d, scale),
+            key=scale_key(scale),
+        )
         for d in object_dirs(src)
     ]

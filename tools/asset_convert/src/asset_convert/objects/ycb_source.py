@@ -6,7 +6,7 @@ from functools import partial
 from pathlib import Path
 
 from asset_convert.errors import AssetConvertError
-from asset_convert.objects.batch import Job
+from asset_convert.objects.batch import Job, scale_key
 from asset_convert.objects.mesh_io import load_mesh
 from asset_convert.objects.prepared import PreparedObject
 from asset_convert.objects.ycb_table import lookup, short_name
@@ -41,25 +41,28 @@ def object_dirs(src: Path) -> list[Path]:
     return found
 
 
-def prepare(object_dir: Path) -> PreparedObject:
-    """Load one YCB object: textured scan, mass from `ycb_table` where the id is known."""
+def prepare(object_dir: Path, scale: float | None = None) -> PreparedObject:
+    """Load one YCB object: textured scan (metres, or `scale`), mass from `ycb_table` where the
+    id is known."""
     path = mesh_file(object_dir)
     known = lookup(object_dir.name)
     return PreparedObject(
         name=short_name(object_dir.name),
         object_id=object_dir.name,
         source="scan",
-        mesh=load_mesh(path),
+        mesh=load_mesh(path, scale),
         mass=known.mass if known else None,
         origin=str(path),
     )
 
 
-def jobs(src: Path) -> list[Job]:
-    """One job per YCB object under `src`; the hash covers the mesh, its .mtl and its textures."""
+def jobs(src: Path, scale: float | None = None) -> list[Job]:
+    """One job per YCB object under `src`; the hash covers the mesh, its .mtl, its textures and a
+    given scale."""
     found = []
     for object_dir in object_dirs(src):
         path = mesh_file(object_dir)
         files = sorted(p for p in path.parent.iterdir() if p.is_file())
-        found.append(Job(short_name(object_dir.name), tuple(files), partial(prepare, object_dir)))
+        prep = partial(prepare, object_dir, scale)
+        found.append(Job(short_name(object_dir.name), tuple(files), prep, key=scale_key(scale)))
     return found

@@ -1,8 +1,9 @@
-"""Options every object sub-command shares (library, jobs, CoACD, density) and the summary line."""
+"""Options every object sub-command shares (library, jobs, CoACD, density, scale), the summary."""
 
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from asset_convert.errors import AssetConvertError
@@ -14,7 +15,7 @@ DEFAULTS = ConvertOptions()
 
 
 def add_common_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add --out, --jobs, --threshold, --max-parts, --resolution, --density."""
+    """Add --out, --jobs, --threshold, --max-parts, --resolution, --density, --scale."""
     parser.add_argument(
         "--out",
         type=Path,
@@ -47,6 +48,13 @@ def add_common_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULTS.density,
         help="kg/m^3 for objects of unknown mass",
     )
+    parser.add_argument(
+        "--scale",
+        type=float,
+        default=None,
+        help="metres per mesh unit (0.001: millimetres, 0.01: centimetres); default: judged from "
+        "the mesh's size (a graspable object is 1-60 cm), refused where no unit or two fit",
+    )
 
 
 def options_from(args: argparse.Namespace, recompute_collision: bool = False) -> ConvertOptions:
@@ -67,6 +75,15 @@ def options_from(args: argparse.Namespace, recompute_collision: bool = False) ->
     )
 
 
+def scale_from(args: argparse.Namespace) -> float | None:
+    """The --scale given (None: judge the units), a one-line error unless positive and finite."""
+    if args.scale is not None and not (math.isfinite(args.scale) and args.scale > 0):
+        raise AssetConvertError(
+            f"--scale {args.scale}: must be a positive number (metres per unit)"
+        )
+    return args.scale
+
+
 def library_from(args: argparse.Namespace) -> Path:
     """The library folder: --out, else the env's default (which reads $ICUB_GRASP_ASSETS)."""
     if args.out is not None:
@@ -76,7 +93,20 @@ def library_from(args: argparse.Namespace) -> Path:
     return assets_dir()
 
 
-def print_summary(outcomes: list[Outcome], library: Path) -> None:
-    """Where the library is and what changed (each object's line came as it finished)."""
-    converted = sum(not o.skipped for o in outcomes)
-    print(f"library: {library} ({converted} converted, {len(outcomes) - converted} unchanged)")
+def report(outcomes: list[Outcome], library: Path) -> int:
+    """Where the library is and what changed (each object's line came as it finished); raise
+    one line listing every object that failed, after the others were converted."""
+    failed = [o for o in outcomes if o.error is not None]
+    converted = sum(not o.skipped and o.error is None for o in outcomes)
+    unchanged = sum(o.skipped for o in outcomes)
+    tail = f", {len(failed)} failed" if failed else ""
+    print(f"library: {library} ({converted} converted, {unchanged} unchanged{tail})")
+    if len(outcomes) == 1 and failed:
+        raise AssetConvertError(failed[0].error)
+    if failed:
+        listed = "; ".join(f"{o.name}: {o.error}" for o in failed)
+        raise AssetConvertError(
+            f"{len(failed)} of {len(outcomes)} objects failed (the others are in the library): "
+            f"{listed}"
+        )
+    return 0

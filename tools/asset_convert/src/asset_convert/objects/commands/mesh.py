@@ -11,13 +11,16 @@ from asset_convert.objects.commands.common import (
     add_common_arguments,
     library_from,
     options_from,
-    print_summary,
+    report,
+    scale_from,
 )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """FILE, --name, --mass, plus the shared object options."""
-    parser.add_argument("file", type=Path, help="the mesh file (metres; millimetres are detected)")
+    parser.add_argument(
+        "file", type=Path, help="the mesh file (units judged from its size, or --scale)"
+    )
     parser.add_argument("--name", required=True, help="the object's name in the library")
     parser.add_argument("--mass", type=float, default=None, help="kg (default: density x volume)")
     add_common_arguments(parser)
@@ -26,7 +29,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Convert the one mesh."""
     options = options_from(args)
-    jobs = mesh_source.jobs(args.file, args.name, args.mass)
+    jobs = mesh_source.jobs(args.file, args.name, args.mass, scale_from(args))
     library = library_from(args)
-    print_summary(run_jobs(jobs, library, options, args.jobs), library)
-    return 0
+    return report(run_jobs(jobs, library, options, args.jobs), library)

@@ -11,7 +11,8 @@ from asset_convert.objects.commands.common import (
     add_common_arguments,
     library_from,
     options_from,
-    print_summary,
+    report,
+    scale_from,
 )
 
 
@@ -29,7 +30,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Convert every model found under SRC."""
     options = options_from(args, recompute_collision=args.recompute_collision)
-    jobs = mso_source.jobs(args.src)
+    jobs = mso_source.jobs(args.src, scale_from(args))
     library = library_from(args)
-    print_summary(run_jobs(jobs, library, options, args.jobs), library)
-    return 0
+    return report(run_jobs(jobs, library, options, args.jobs), library)

@@ -18,7 +18,8 @@ from asset_convert.objects.commands.common import (
     add_common_arguments,
     library_from,
     options_from,
-    print_summary,
+    report,
+    scale_from,
 )
 from asset_convert.objects.decompose import SCAN_COLLISION
 from asset_convert.objects.options import ConvertOptions
@@ -51,7 +52,6 @@ def scan_options(args: argparse.Namespace) -> ConvertOptions:
 def run(args: argparse.Namespace) -> int:
     """Convert every object found under SRC."""
     options = scan_options(args)
-    jobs = ycb_source.jobs(args.src)
+    jobs = ycb_source.jobs(args.src, scale_from(args))
     library = library_from(args)
-    print_summary(run_jobs(jobs, library, options, args.jobs), library)
-    return 0
+    return report(run_jobs(jobs, library, options, args.jobs), library)

@@ -1,0 +1,191 @@
+"""The VGN grasp planner (Breyer et al., CoRL 2020): a TSDF of the scene, VGN's network, and the
+detected parallel-jaw grasps as iCub hand poses (docs/task.md section 3).
+
+Per reset: the head camera's depth (object and table pixels; the robot's are dropped) is fused
+into a 0.3 m TSDF cube of 40^3 voxels laid out as in VGN's training scenes (the table 5 cm above
+the cube's floor, the cube centred on the bounding box of the head camera's segmented object
+cloud; `planning.tsdf`). VGN's network predicts grasp quality, orientation and width per voxel
+(`planning.vgn_net`) and VGN's detection gives the parallel-jaw grasps above quality 0.7, its
+local maxima first, then its grid of every second voxel (`planning.vgn_detect`). Each grasp
+becomes two hand poses (`planning.jaw_to_hand`: palm towards the object, the thumb opposing the
+fingers across the jaw); those the right arm all but never reaches are skipped
+(`within_reach`), and the first `max_candidates` clear ones of distinct orientations go to the
+reset, which runs the same IK and pregrasp steps as for superquadrics and takes the first pose
+the arm reaches.
+
+Choices against VGN's defaults, each measured on the six proxies VGN grasps (20 seeded
+single-placement resets each; the right arm reaches few of VGN's orientations): quality 0.7, the
+threshold of the authors' VGN adapter (with VGN's 0.9, 1 to 16 of 20 resets per proxy found a
+reachable grasp, the bleach bottle 1), and the grid grasps (without them, 1 to 15 of 20); with
+both, 20 of 20 on each.
+
+Views: VGN was trained on volumes of one to a few views 0.48-0.72 m from the scene within 45
+degrees of the vertical; the head camera sees the object from about 0.4 m, 45-50 degrees from the
+vertical, one side only. That one view was not too thin: from it alone those six proxies got a
+reachable grasp in 20 of 20 resets, and the scripted grasp lifted 15 of 60 episodes (seeds 0-9
+of each), against 16 of 60 with three more views. `virtual_views` adds such views (free
+MuJoCo cameras 0.6 m from the cube's centre on the table, 30 degrees from the vertical, at the
+given azimuths; `envs.views`): in this simulation that is a planner choice, views the robot's
+head cannot take (a real robot would move its head or fuse frames), so it is off by default.
+
+The observation's `superquadric_center` is, with VGN, the centre of the head camera's segmented
+object cloud, as the paper states for its VGN experiments: its per-axis median, as the authors'
+public code computes it. Each pose's `axis_point` is set so that its approach line runs through
+that centre (the alignment reward is 0 at the planned grasp, as with superquadrics).
+
+Weights: VGN's published `vgn_conv.pth` (ethz-asl/vgn, BSD 3-Clause, copyright ETHZ ASL), a
+file the user downloads: `vgn_weights=PATH` or the environment variable ICUB_GRASP_VGN_WEIGHTS.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from icub_grasp_env.envs.grasp_planners import GRASP_OFFSET, ICUB_RIGHT_HAND
+from icub_grasp_env.envs.views import SceneViews
+from icub_grasp_env.errors import WeightsFileError
+from icub_grasp_env.planning import GraspPose
+from icub_grasp_env.planning.jaw_to_hand import hand_rotations, place_hand, surface_depth
+from icub_grasp_env.planning.tsdf import TSDFVolume
+from icub_grasp_env.planning.vgn_detect import QUALITY_THRESHOLD, JawGrasp, detect_grasps
+from icub_grasp_env.planning.vgn_net import WEIGHTS_SOURCE, load_vgn
+
+WEIGHTS_ENV = "ICUB_GRASP_VGN_WEIGHTS"
+CUBE_SIZE = 0.3  # m, VGN's workspace
+TABLE_LEVEL = 0.05  # m: the table's height above the cube's floor in VGN's training scenes
+VIEW_DISTANCE = 0.6  # m from the cube's centre on the table (VGN's evaluation views)
+VIEW_ELEVATION = -60.0  # deg: 30 degrees from the vertical, looking down
+AROUND = (0.0, 90.0, -90.0)
+"""Virtual view azimuths (deg, MuJoCo's free camera) clear of the robot: from the far side of the
+table (0), the robot's left (90) and its right (-90); the robot's side (180) is the head's."""
+VGN_CANDIDATES = 12  # poses offered per plan: 20 of 20 resets per proxy reached one of the first 12
+MIN_SEPARATION_DEG = 20.0  # hand orientations closer than this to a better pose are dropped
+CLOUD_POINTS = 4000  # object points kept of the fused views, about 3 mm apart
+GRID_STEP = 2  # after VGN's local maxima, its grid grasps (`detect_grasps`)
+FINGERS_AWAY = -0.6  # max world x component of the fingers' direction (`within_reach`)
+
+
+def weights_path(weights: str | Path | None) -> Path:
+    """`weights`, else $ICUB_GRASP_VGN_WEIGHTS; a one-line error when neither is given."""
+    chosen = weights if weights is not None else os.environ.get(WEIGHTS_ENV)
+    if not chosen:
+        raise WeightsFileError(
+            f"grasp_planner='vgn' needs VGN's weights: download vgn_conv.pth from "
+            f"{WEIGHTS_SOURCE} and pass vgn_weights=PATH or set {WEIGHTS_ENV}"
+        )
+    return Path(chosen).expanduser()
+
+
+def within_reach(rotations: np.ndarray) -> np.ndarray:
+    """False for hand orientations (K, 3, 3) the right arm seldom takes at a pregrasp: fingers
+    pointing more than 53 degrees from -x, towards the robot or across it.
+
+    Measured on 10 seeded resets each of the sugar box, soup can, mustard bottle and drill
+    proxies (1337 clear poses of VGN's grasps above quality 0.7): the reset's IK reached 322 of
+    the 537 poses with the fingers within 53 degrees of -x and 85 of the other 800: skipping
+    those spares the reset most of its IK failures (every proxy VGN grasps still got a reachable
+    pose in 20 of 20 resets).
+    """
+    return rotations[:, 0, 0] < FINGERS_AWAY
+
+
+class VGNPlanner:
+    """Plans from depth views (`plan_views`); see the module docstring for the pipeline.
+
+    `weights`: VGN's `vgn_conv.pth` (None: $ICUB_GRASP_VGN_WEIGHTS); `virtual_views`: azimuths
+    of extra views fused with the head camera's (for instance `AROUND`); `threshold`: VGN's
+    quality threshold; `max_candidates`: poses offered to the reset's IK.
+    """
+
+    def __init__(
+        self,
+        weights: str | Path | None = None,
+        virtual_views: tuple[float, ...] = (),
+        threshold: float = QUALITY_THRESHOLD,
+        max_candidates: int = VGN_CANDIDATES,
+    ):
+        self.net = load_vgn(weights_path(weights))
+        self.virtual_views, self.threshold = tuple(virtual_views), float(threshold)
+        self.max_candidates = max_candidates
+        self.offset = np.asarray(GRASP_OFFSET, dtype=np.float64)
+
+    def plan_views(
+        self, views: SceneViews, points: np.ndarray, table_height: float, rng: np.random.Generator
+    ) -> tuple[list[GraspPose], np.ndarray] | None:
+        """Hand poses, best first, and the centre of `points` (the head camera's object cloud)."""
+        del rng  # VGN is deterministic
+        centre = np.median(points, axis=0)
+        middle = 0.5 * (points.min(axis=0) + points.max(axis=0))
+        half = 0.5 * CUBE_SIZE
+        origin = np.array([middle[0] - half, middle[1] - half, table_height - TABLE_LEVEL])
+        volume = TSDFVolume(origin, CUBE_SIZE)
+        target = np.array([middle[0], middle[1], table_height])
+        fused = [views.head()] + [
+            views.virtual(target, VIEW_DISTANCE, azimuth, VIEW_ELEVATION)
+            for azimuth in self.virtual_views
+        ]
+        for view in fused:
+            volume.integrate(view)
+        grid = volume.grid()
+        with torch.inference_mode():
+            quality, rotation, width = self.net.fast_forward(torch.from_numpy(grid)[None, None])
+        jaws = detect_grasps(
+            grid,
+            quality[0, 0].numpy(),
+            rotation[0].numpy(),
+            width[0, 0].numpy(),
+            origin,
+            volume.voxel_size,
+            self.threshold,
+            GRID_STEP,
+        )
+        cloud = np.vstack([points] + [view.object_points() for view in fused[1:]])
+        cloud = cloud[:: max(1, len(cloud) // CLOUD_POINTS)]  # enough to find surfaces
+        poses = self._hand_poses(jaws, cloud, volume, table_height)
+        return ([_through(pose, centre) for pose in poses], centre) if poses else None
+
+    def _hand_poses(
+        self, jaws: list[JawGrasp], cloud: np.ndarray, volume: TSDFVolume, table_height: float
+    ) -> list[GraspPose]:
+        """Up to `max_candidates` clear hand poses within reach, in the jaws' order, each at
+        least MIN_SEPARATION_DEG from the orientations kept from earlier jaws (a jaw's own two
+        are 180 degrees apart)."""
+        kept: list[GraspPose] = []
+        taken = np.empty((0, 3, 3))
+        cos_min = np.cos(np.deg2rad(MIN_SEPARATION_DEG))
+        all_rotations = hand_rotations(jaws)
+        reachable = within_reach(all_rotations.reshape(-1, 3, 3)).reshape(all_rotations.shape[:2])
+        for jaw, rotations, keep in zip(jaws, all_rotations, reachable, strict=True):
+            rotations = rotations[keep]
+            cos = 0.5 * (np.einsum("kij,rij->rk", taken, rotations) - 1.0)  # of the angles
+            rotations = rotations[~np.any(cos > cos_min, axis=1)]
+            depth = surface_depth(jaw, cloud) if len(rotations) else None
+            for rotation in rotations if depth is not None else ():
+                pose = place_hand(
+                    jaw,
+                    rotation,
+                    depth,
+                    volume.is_free,
+                    table_height,
+                    ICUB_RIGHT_HAND["hand_points"],
+                    self.offset,
+                    ICUB_RIGHT_HAND["standoffs"],
+                )
+                if pose is None:
+                    continue
+                kept.append(pose)
+                taken = np.concatenate([taken, rotation[None]])
+                if len(kept) == self.max_candidates:
+                    return kept
+        return kept
+
+
+def _through(pose: GraspPose, centre: np.ndarray) -> GraspPose:
+    """`pose` with its axis point where its approach line meets the centre's hand-frame xy."""
+    local = pose.rotation.T @ (centre - pose.position)
+    axis_point = np.array([local[0], local[1], 0.0])
+    return GraspPose(pose.position, pose.rotation, pose.score, pose.approach_axis, axis_point)

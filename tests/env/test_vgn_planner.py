@@ -1,0 +1,126 @@
+"""The env with grasp_planner="vgn": weights from the argument or the environment, one-line
+errors without them, the centre of the segmented cloud, a reachable grasp per reset, and
+virtual views that see the object where it is."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import icub_grasp_env  # noqa: F401  (registers ICubGrasp-v0)
+import numpy as np
+import pytest
+from icub_grasp_env.envs import ICubGraspEnv
+from icub_grasp_env.envs.camera import HeadCamera
+from icub_grasp_env.envs.reward import approach_axis_distance
+from icub_grasp_env.envs.vgn_planner import (
+    AROUND,
+    VIEW_DISTANCE,
+    VIEW_ELEVATION,
+    WEIGHTS_ENV,
+    VGNPlanner,
+)
+from icub_grasp_env.envs.views import SceneViews
+from icub_grasp_env.errors import InvalidArgumentError, PlanningError, WeightsFileError
+from icub_grasp_env.objects.proxies import PROXY_NAMES
+from icub_grasp_env.planning import pregrasp_pose
+
+RESETS = 20
+REACHABLE_SHARE = 0.9
+
+
+def test_without_weights_the_env_says_where_to_get_them(monkeypatch):
+    monkeypatch.delenv(WEIGHTS_ENV, raising=False)
+    with pytest.raises(WeightsFileError) as error:
+        gym.make("ICubGrasp-v0", obj="sugar_box", grasp_planner="vgn")
+    message = str(error.value)
+    assert "\n" not in message
+    assert "ethz-asl/vgn" in message and "vgn_weights" in message and WEIGHTS_ENV in message
+
+
+def test_weights_without_vgn_are_refused(tmp_path):
+    with pytest.raises(InvalidArgumentError, match="only read with grasp_planner='vgn'"):
+        ICubGraspEnv(obj="sugar_box", vgn_weights=tmp_path / "vgn_conv.pth")
+
+
+def test_the_environment_variable_gives_the_weights(monkeypatch, vgn_weights):
+    monkeypatch.setenv(WEIGHTS_ENV, str(vgn_weights))
+    env = gym.make("ICubGrasp-v0", obj="tomato_soup_can", grasp_planner="vgn")
+    assert isinstance(env.unwrapped.planner, VGNPlanner)
+    env.close()
+
+
+def test_the_centre_is_the_segmented_clouds_and_the_grasp_faces_it(vgn_weights):
+    env = ICubGraspEnv(obj="mustard_bottle", grasp_planner="vgn", vgn_weights=vgn_weights)
+    seen = {}
+    plan = env.planner.plan_views
+
+    def spy(views, points, table_height, rng):
+        seen["points"] = points
+        return plan(views, points, table_height, rng)
+
+    env.planner.plan_views = spy
+    for seed in (0, 1):
+        obs, _ = env.reset(seed=seed)
+        centre, grasp = obs["superquadric_center"], env.grasp_pose
+        np.testing.assert_allclose(centre, np.median(seen["points"], axis=0))
+        local = grasp.rotation.T @ (centre - grasp.position)
+        assert local[2] > 0.0  # in front of the palm
+        for pose in (grasp, pregrasp_pose(grasp, 0.05)):  # the alignment reward's 0
+            distance = approach_axis_distance(centre, pose.position, pose.rotation, pose.axis_point)
+            assert distance == pytest.approx(0.0, abs=1e-9)
+        true_centre = env.data.xipos[env.scene.ids.object_body]
+        assert np.linalg.norm(centre - true_centre) < 0.08  # the visible side's median
+    env.close()
+
+
+UNGRASPABLE = {
+    "pudding_box": "both faces of the lying pudding box (11.3 x 9.0 cm) are wider than VGN's 8 cm "
+    "gripper and its 3.9 cm height is too low for a jaw beside the table: VGN finds no grasp "
+    "on it above quality 0.3 (0 of 20 resets)"
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "obj",
+    [
+        pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=UNGRASPABLE[name]))
+        if name in UNGRASPABLE
+        else name
+        for name in PROXY_NAMES
+    ],
+)
+def test_vgn_gives_a_reachable_grasp_in_most_single_placements(obj, vgn_weights):
+    env = ICubGraspEnv(obj=obj, grasp_planner="vgn", vgn_weights=vgn_weights, max_reset_attempts=1)
+    started = 0
+    for seed in range(RESETS):
+        try:
+            obs, _ = env.reset(seed=seed)
+        except PlanningError:
+            continue
+        started += 1
+        assert all(np.all(np.isfinite(value)) for value in obs.values())
+        np.testing.assert_allclose(
+            env.grasp_pose.rotation.T @ env.grasp_pose.rotation, np.eye(3), atol=1e-9
+        )
+    env.close()
+    assert started >= REACHABLE_SHARE * RESETS, f"{started} of {RESETS} resets started"
+
+
+def test_virtual_views_see_the_object_where_it_is():
+    env = ICubGraspEnv(obj="sugar_box")
+    env.reset(seed=3)
+    ids = env.scene.ids
+    camera = HeadCamera(env.model, ids.head_camera, None)
+    geoms = np.flatnonzero(env.model.geom_bodyid == ids.object_body)
+    views = SceneViews(camera, env.model, env.data, geoms, ids.table_geom)
+    body_pos = env.data.xpos[ids.object_body]
+    body_rot = env.data.xmat[ids.object_body].reshape(3, 3)
+    half = 0.5 * np.array([0.093, 0.048, 0.176])  # the proxy's size (rounded edges, 3 mm)
+    for azimuth in AROUND:
+        points = views.virtual(body_pos, VIEW_DISTANCE, azimuth, VIEW_ELEVATION).object_points()
+        local = np.abs((points - body_pos) @ body_rot)
+        assert len(points) > 500
+        assert np.all(local <= half + 0.002)  # inside the box's bounds
+        assert np.all(np.max(local - half, axis=1) > -0.004)  # and on one of its faces
+    camera.close()
+    env.close()
