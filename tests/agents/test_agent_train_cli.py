@@ -179,7 +179,10 @@ def bad_inputs(tmp_path: Path, base: Path, box: Path) -> dict[str, tuple[list[st
             ["--method", "sac", "--config", str(bad_cfg)],
             f"unknown config key 'learning_rat' in config file {bad_cfg}",
         ),
-        "missing base": (["--method", "resprect"], "needs a base policy: add --base"),
+        "default base on another env": (
+            ["--method", "resprect"],
+            "base checkpoint: observation space {'cartesian': [6], 'center_in_hand'",
+        ),
         "corrupt base": (
             ["--method", "resprect", "--base", str(corrupt)],
             f"checkpoint {corrupt} is corrupt or truncated",
@@ -199,7 +202,7 @@ def bad_inputs(tmp_path: Path, base: Path, box: Path) -> dict[str, tuple[list[st
         "unknown method",
         "unknown key",
         "unknown key in file",
-        "missing base",
+        "default base on another env",
         "corrupt base",
         "mismatched base",
         "unknown env",
@@ -369,3 +372,22 @@ def test_the_default_torch_threads_follow_the_rule(tmp_path, monkeypatch) -> Non
     torch.set_num_threads(2)
     assert train_run(tmp_path, "sac", "--set", "torch_threads=0", steps=20) == 0
     assert torch.get_num_threads() == resolve_threads(0, (32, 32), cpu) == 1
+
+
+def test_the_shipped_base_loads_by_name_and_is_the_default(tmp_path, capsys) -> None:
+    from resprect_agent.bases import SHIPPED, base_path
+    from resprect_agent.core.checkpoint import load_checkpoint
+    from resprect_agent.train import main
+
+    path = base_path("procedural")
+    assert path == SHIPPED["procedural"] and path.stat().st_size < 20 * 2**20
+    contents = load_checkpoint(path)
+    assert contents["env_spec"]["obj"] == "procedural" and contents["buffer"] is None
+    assert "center_in_hand" in contents["spaces"]["obs"]
+    assert base_path(tmp_path) == tmp_path  # any other value is a path
+    out = tmp_path / "pre"
+    args = ["--method", "pretrained", "--obj", "tomato_soup_can", "--preset", "cpu", "--out"]
+    args += [str(out), "--max-episode-steps", "60", "--set", "eval_only_episodes=1"]
+    assert main(args) == 0
+    assert "no --base given: the shipped base 'procedural'" in capsys.readouterr().out
+    assert (out / "metrics.csv").read_text().count("\n") == 2

@@ -21,6 +21,8 @@ import numpy as np
 import torch
 from asset_convert.atomic import write_bytes
 
+from resprect_agent.bases import DEFAULT as DEFAULT_BASE
+from resprect_agent.bases import base_path
 from resprect_agent.config import (
     PRESETS,
     Config,
@@ -51,6 +53,8 @@ from resprect_agent.errors import ConfigError, ResprectError
 from resprect_agent.methods import METHODS, Context, Method, get_method
 from resprect_agent.methods.base_policy import spaces_of
 
+SHIPPED_README = "resprect_agent/bases/README.md"
+
 
 def parser() -> argparse.ArgumentParser:
     """The command line of ``python -m resprect_agent.train``."""
@@ -65,7 +69,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--obj", help="object name, comma list or named set (the env's obj=)")
     p.add_argument("--env", default="ICubGrasp-v0", help="registered env id (default ICubGrasp-v0)")
     p.add_argument(
-        "--base", type=Path, help="base policy checkpoint (residual, resprect, finetune, ...)"
+        "--base",
+        help="base policy of residual, resprect, finetune, pretrained: a checkpoint, a run folder "
+        "or a shipped base's name (default: procedural)",
     )
     p.add_argument("--total-timesteps", type=int, help="overrides the config's total_timesteps")
     p.add_argument(
@@ -201,8 +207,8 @@ def train(args: argparse.Namespace) -> Path:
     else:
         config = resolve_config(args)
         if method.needs_base and args.base is None:
-            raise ConfigError(f"method {method.name} needs a base policy: add --base CHECKPOINT")
-        base = load_checkpoint(args.base) if method.needs_base else None
+            print(f"no --base given: the shipped base {DEFAULT_BASE!r} ({SHIPPED_README})")
+        base = load_checkpoint(base_path(args.base or DEFAULT_BASE)) if method.needs_base else None
     spec = EnvSpec(
         args.env, args.obj, args.max_episode_steps, args.features, args.weights,
         config.hand_frame_obs, config.ik_failure, config.grasp_planner, config.vgn_weights or None,
