@@ -356,6 +356,19 @@ def test_the_first_line_estimates_the_wall_time_from_the_measured_rates() -> Non
     assert "no wall-time estimate" in plan_line("paper", PRESETS["paper"], cpu, "mae")
 
 
+def test_a_gpayn_run_announces_its_demonstrations_and_pre_training(tmp_path, capsys) -> None:
+    from resprect_agent.train import main
+
+    sets = ["--set", "gpayn_demo_transitions=30", "--set", "gpayn_pretrain_steps=5"]
+    args = ["--method", "gpayn", "--obj", "tomato_soup_can", "--out", str(tmp_path / "g")]
+    assert main([*args, "--total-timesteps", "20", *TINY, "--set", "eval_every=20", *sets]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first.endswith(
+        "; first 30 demonstration steps and 2 x 5 pre-training updates (5-7 min at the cpu "
+        "preset here)"
+    )
+
+
 def test_the_default_torch_threads_follow_the_rule(tmp_path, monkeypatch) -> None:
     from resprect_agent.core.sac import resolve_threads
 

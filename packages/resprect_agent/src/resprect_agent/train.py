@@ -216,7 +216,14 @@ def train(args: argparse.Namespace) -> Path:
     seed_everything(args.seed)
     device = resolve_device(config.device)
     if resumed is None and method.trains:
-        print(plan_line(args.preset, config, device, args.features), flush=True)
+        line = plan_line(args.preset, config, device, args.features)
+        if method.name == "gpayn":  # the demonstrations and pre-training come first
+            line += (
+                f"; first {config.gpayn_demo_transitions:,} demonstration steps and "
+                f"2 x {config.gpayn_pretrain_steps:,} pre-training updates (5-7 min at the cpu "
+                "preset here)"
+            )
+        print(line, flush=True)
     torch.set_num_threads(resolve_threads(config.torch_threads, config.hidden_sizes, device))
     ctx = Context(
         config,
