@@ -24,20 +24,13 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import gymnasium as gym
 import mujoco
 import numpy as np
+from grasp_physics import SHARED_VGN_WEIGHTS  # this folder's sibling script
 from icub_grasp_env.demonstrations import DemonstrationPolicy
 from icub_grasp_env.registration import register_all
 
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 MAX_STEPS = 1000
 
-
-SHARED_VGN_WEIGHTS = os.path.join(
-    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-    "shared",
-    "data",
-    "vgn",
-    "vgn_conv.pth",
-)
 
 MODES = {"random actions": 1.0, "small actions (0.2x)": 0.2, "scripted demonstration": None}
 """Mode name -> the scale of uniform random actions (None: the scripted demonstration)."""
