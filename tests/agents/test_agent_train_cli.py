@@ -364,8 +364,8 @@ def test_a_gpayn_run_announces_its_demonstrations_and_pre_training(tmp_path, cap
     assert main([*args, "--total-timesteps", "20", *TINY, "--set", "eval_every=20", *sets]) == 0
     first = capsys.readouterr().out.splitlines()[0]
     assert first.endswith(
-        "; first 30 demonstration steps and 2 x 5 pre-training updates (5-7 min at the cpu "
-        "preset here)"
+        "; first 30 demonstration steps and 2 x 5 pre-training updates (7 min at the cpu "
+        "preset on a loaded 2-core CPU)"
     )
 
 

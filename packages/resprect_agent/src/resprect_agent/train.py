@@ -220,8 +220,8 @@ def train(args: argparse.Namespace) -> Path:
         if method.name == "gpayn":  # the demonstrations and pre-training come first
             line += (
                 f"; first {config.gpayn_demo_transitions:,} demonstration steps and "
-                f"2 x {config.gpayn_pretrain_steps:,} pre-training updates (5-7 min at the cpu "
-                "preset here)"
+                f"2 x {config.gpayn_pretrain_steps:,} pre-training updates (7 min at the cpu "
+                "preset on a loaded 2-core CPU)"
             )
         print(line, flush=True)
     torch.set_num_threads(resolve_threads(config.torch_threads, config.hidden_sizes, device))
