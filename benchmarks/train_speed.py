@@ -30,6 +30,7 @@ import torch
 from resprect_agent.config import PRESETS
 from resprect_agent.env_factory import EnvSpec, make_env
 from resprect_agent.train import main as train_main
+from sb3_peer import sb3_sac_kwargs
 
 CPU = PRESETS["cpu"]
 
@@ -60,24 +61,7 @@ def sb3(args: argparse.Namespace, out: Path) -> float:
     spec = EnvSpec(obj=args.obj, max_episode_steps=args.max_episode_steps, hand_frame=True)
     env = Monitor(gym.wrappers.FlattenObservation(make_env(spec)))
     eval_env = Monitor(gym.wrappers.FlattenObservation(make_env(spec)))
-    model = SAC(
-        "MlpPolicy",
-        env,
-        learning_rate=CPU.learning_rate,
-        buffer_size=CPU.buffer_size,
-        learning_starts=CPU.learning_starts,
-        batch_size=CPU.batch_size,
-        tau=CPU.tau,
-        gamma=CPU.gamma,
-        train_freq=CPU.train_freq,
-        gradient_steps=CPU.gradient_steps,
-        ent_coef=f"auto_{CPU.ent_coef_init}",
-        target_entropy=CPU.target_entropy,
-        policy_kwargs={"net_arch": list(CPU.hidden_sizes)},
-        tensorboard_log=str(out / "tensorboard"),
-        device="cpu",
-        seed=0,
-    )
+    model = SAC("MlpPolicy", env, **sb3_sac_kwargs(tensorboard_log=str(out / "tensorboard")))
     callbacks = [
         EvalCallback(eval_env, n_eval_episodes=args.eval_episodes, eval_freq=args.every, verbose=0),
         CheckpointCallback(args.every, str(out / "checkpoints"), save_replay_buffer=True),

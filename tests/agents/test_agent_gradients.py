@@ -108,7 +108,7 @@ def test_manual_update_gradients_match_the_autograd_update(critic_input: str) ->
         bc_q_filter=q_filter,
         residual_penalty=penalty,
     )
-    agent = SAC(5, -np.ones(1), np.ones(1), config, CPU, **index)
+    agent = SAC(5, -np.ones(1), np.ones(1), config, CPU, **index, residual=bool(penalty))
     reference, original = copy.deepcopy(agent), copy.deepcopy(agent)
     reference.config = dataclasses.replace(config, backward="autograd")
     batch = batch_with_base()

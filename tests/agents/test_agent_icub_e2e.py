@@ -46,12 +46,16 @@ REPTILE = [
     "--set", f"reptile_objects={OBJ},proc_000", "--set", "reptile_inner_steps=40",
     "--set", "reptile_meta_iterations=2",
 ]  # fmt: skip
+PPO = [  # rollouts of 2 envs x 50 steps: 200 steps are two of them
+    "--set", "ppo_num_envs=2", "--set", "ppo_steps_per_env=50", "--set", "ppo_vectorization=sync",
+]  # fmt: skip
 
 
 @pytest.mark.parametrize("method", list(METHODS))
 def test_method_runs_and_writes_its_outputs(tmp_path, method, icub_base) -> None:
     extra = ["--base", str(icub_base)] if METHODS[method].needs_base else []
     extra += REPTILE if method == "reptile" else []
+    extra += PPO if method == "ppo" else []
     assert icub_run(tmp_path, method, *extra) == 0
     with (tmp_path / "metrics.csv").open() as f:
         table = list(csv.DictReader(f))
@@ -62,7 +66,7 @@ def test_method_runs_and_writes_its_outputs(tmp_path, method, icub_base) -> None
     tb.Reload()
     assert "eval/success_rate" in tb.Tags()["scalars"]
     if trains:
-        assert "losses/critic_loss" in tb.Tags()["scalars"]
+        assert any(tag.startswith("losses/") for tag in tb.Tags()["scalars"])
         assert (tmp_path / "checkpoints" / "last.pt").is_file()
     assert (tmp_path / "success_rate.png").read_bytes()[:4] == b"\x89PNG"
 

@@ -40,6 +40,15 @@ def build(method_name: str, base_path):
     return agent, env, recorder, flatten, base
 
 
+def method_and_context(method_name: str, base_path, **config_values):
+    """The method and a context whose config is the base's with ``config_values`` changed."""
+    base = load_checkpoint(base_path)
+    base["config"] = {**base["config"], **config_values}
+    config = from_dict(base["config"], "base")
+    ctx = Context(config, CPU, 0, lambda obj: gym.make(DICT_PENDULUM), base)
+    return get_method(method_name), ctx
+
+
 def hand_batch(n: int = 16) -> Batch:
     """Layout (sorted keys): angle (0, 1), pretrained_output (2), velocity (3)."""
     g = torch.Generator().manual_seed(0)
@@ -162,12 +171,7 @@ def test_no_gradient_reaches_the_base_policy(method, base_checkpoint) -> None:  
 
 @pytest.mark.parametrize("method", ["residual", "resprect"])
 def test_residual_init_std_starts_at_the_base_with_that_spread(method, base_checkpoint) -> None:  # noqa: F811
-    base = load_checkpoint(base_checkpoint)
-    base["config"] = {**base["config"], "residual_init_std": 0.05}
-    ctx = Context(
-        from_dict(base["config"], "base"), CPU, 0, lambda obj: gym.make(DICT_PENDULUM), base
-    )
-    m = get_method(method)
+    m, ctx = method_and_context(method, base_checkpoint, residual_init_std=0.05)
     env = m.wrap_env(gym.make(DICT_PENDULUM), ctx)
     flatten = ObsFlattener(env.observation_space)
     agent = m.make_agent(flatten, env, ctx)
@@ -179,3 +183,25 @@ def test_residual_init_std_starts_at_the_base_with_that_spread(method, base_chec
     assert 0.045 < spread < 0.055
     loss = agent.update(hand_batch())["actor_loss"]  # the zeroed heads still learn
     assert torch.isfinite(loss) and agent.actor.mean.weight.abs().sum() > 0
+
+
+@pytest.mark.parametrize("method", ["residual", "resprect"])
+def test_residual_scale_bounds_the_residual_not_the_total_action(method, base_checkpoint) -> None:  # noqa: F811
+    m, ctx = method_and_context(method, base_checkpoint, residual_scale=0.2)
+    recorder = Recorder(gym.make(DICT_PENDULUM))
+    env = m.wrap_env(recorder, ctx)
+    low, high = recorder.action_space.low, recorder.action_space.high
+    np.testing.assert_allclose(env.action_space.high, 0.2 * (high - low) / 2)
+    np.testing.assert_allclose(env.action_space.low, -0.2 * (high - low) / 2)
+    flatten = ObsFlattener(env.observation_space)
+    agent = m.make_agent(flatten, env, ctx)
+    sampled, _, deterministic = agent.actor(10 * torch.randn(2000, flatten.dim))
+    assert sampled.abs().max().item() <= 0.2 + 1e-6
+    assert deterministic.abs().max().item() <= 0.2 + 1e-6
+    obs, _ = env.reset(seed=0)
+    env.step(env.action_space.high)
+    expected = np.clip(obs["pretrained_output"] + 0.2, low, high)
+    np.testing.assert_allclose(recorder.executed, expected)
+    if method == "resprect":  # the critics clip the total action to the env's range
+        torch.testing.assert_close(agent.critic_inputs.high, torch.as_tensor(high))
+        torch.testing.assert_close(agent.critic_inputs.low, torch.as_tensor(low))

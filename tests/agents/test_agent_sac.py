@@ -132,20 +132,55 @@ def test_deterministic_act_is_the_squashed_mean() -> None:
     assert not np.array_equal(agent.act(obs), agent.act(obs))
 
 
+def test_actor_learning_rate_scales_the_actor_step_alone() -> None:
+    """Adam's first step moves each parameter by about its learning rate: the actor's by
+    ``actor_learning_rate``, the critics' by ``learning_rate`` as before."""
+    moved = {}
+    for actor_lr in (None, 1e-5):
+        torch.manual_seed(0)
+        agent = small_agent(actor_learning_rate=actor_lr)
+        before = [p.clone() for p in (*agent.actor.parameters(), *agent.critic.parameters())]
+        agent.update(random_batch())
+        after = [*agent.actor.parameters(), *agent.critic.parameters()]
+        n = len(list(agent.actor.parameters()))
+        steps = [(a - b).abs().max().item() for a, b in zip(after, before, strict=True)]
+        moved[actor_lr] = (max(steps[:n]), after[n:])
+    assert moved[None][0] == pytest.approx(3e-4, rel=0.05)
+    assert moved[1e-5][0] == pytest.approx(1e-5, rel=0.05)
+    for a, b in zip(moved[None][1], moved[1e-5][1], strict=True):
+        torch.testing.assert_close(a, b, rtol=0, atol=0)
+
+
+def test_residual_penalty_acts_on_residual_actors_alone() -> None:
+    """The penalty pulls a residual actor's mean towards zero; an ordinary actor ignores it."""
+    steps = {}
+    for residual in (False, True):
+        for penalty in (0.0, 100.0):
+            torch.manual_seed(0)
+            config = Config(hidden_sizes=(16, 16), batch_size=8, residual_penalty=penalty)
+            agent = SAC(4, -2 * np.ones(2), 2 * np.ones(2), config, CPU, residual=residual)
+            agent.update(random_batch())
+            steps[residual, penalty] = [p.detach().clone() for p in agent.actor.parameters()]
+    for a, b in zip(steps[False, 0.0], steps[False, 100.0], strict=True):
+        torch.testing.assert_close(a, b, rtol=0, atol=0)
+    assert any(
+        not torch.equal(a, b) for a, b in zip(steps[True, 0.0], steps[True, 100.0], strict=True)
+    )
+
+
 def test_critic_burn_in_trains_the_critics_alone_then_both() -> None:
     from agent_envs import DICT_PENDULUM
     from resprect_agent.core.buffer import ReplayBuffer
     from resprect_agent.core.flatten import ObsFlattener
     from resprect_agent.core.loop import Trainer
 
-    config = Config(
-        hidden_sizes=(32, 32), batch_size=16, train_freq=10, gradient_steps=2, critic_burn_in=40
-    )
+    config = Config(hidden_sizes=(32, 32), batch_size=16, train_freq=10, gradient_steps=2)
     env = gym.make(DICT_PENDULUM)
     flatten = ObsFlattener(env.observation_space)
     cpu = torch.device("cpu")
     agent = SAC(flatten.dim, env.action_space.low, env.action_space.high, config, cpu)
-    trainer = Trainer(agent, env, ReplayBuffer(1000, flatten.dim, 1, cpu), flatten, config)
+    buffer = ReplayBuffer(1000, flatten.dim, 1, cpu)
+    trainer = Trainer(agent, env, buffer, flatten, config, critic_burn_in=40)
     trainer.reset(seed=0)
     actor0 = [p.clone() for p in agent.actor.parameters()]
     critic0 = [p.clone() for p in agent.critic.parameters()]

@@ -173,7 +173,7 @@ def bad_inputs(tmp_path: Path, base: Path, box: Path) -> dict[str, tuple[list[st
     bad_cfg = tmp_path / "bad.toml"
     bad_cfg.write_text("learning_rat = 1.0\n")
     return {
-        "unknown method": (["--method", "ppo"], "unknown method 'ppo'; choose one of: sac, gpayn"),
+        "unknown method": (["--method", "td3"], "unknown method 'td3'; choose one of: sac, gpayn"),
         "unknown key": (["--method", "sac", "--set", "gama=1"], "unknown config key 'gama'"),
         "unknown key in file": (
             ["--method", "sac", "--config", str(bad_cfg)],
@@ -229,12 +229,14 @@ def test_evaluate_cli_rejects_a_corrupt_checkpoint(tmp_path, capsys) -> None:
 @pytest.mark.parametrize("method", ["resprect", "finetune"])
 def test_resume_continues_a_warm_started_run(tmp_path, method, base_checkpoint) -> None:  # noqa: F811
     extra = ["--base", str(base_checkpoint), "--set", "hidden_sizes=32,32"]
-    assert train_run(tmp_path, method, *extra, steps=60) == 0
+    burn_in = ["--set", "critic_burn_in=30"]
+    assert train_run(tmp_path, method, *extra, *burn_in, steps=60) == 0
     resume = ["--resume", "--total-timesteps", "120"]
     assert train_run(tmp_path, method, *extra, *resume, steps=60) == 0
     final = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
     assert final["progress"]["trainer"]["step"] == 120
-    assert final["updates"] == 120 // 5 * 2  # train_freq 5, gradient_steps 2: the counter went on
+    # train_freq 5, gradient_steps 2, the first 30 steps critic-only: the counter went on
+    assert final["updates"] == (120 - 30) // 5 * 2
     assert [r["timesteps"] for r in rows(tmp_path)] == [60, 120]
 
 

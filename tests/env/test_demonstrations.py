@@ -11,7 +11,6 @@ from icub_grasp_env.envs import ICubGraspEnv
 from icub_grasp_env.envs.action import ActionMapping
 from icub_grasp_env.robot.spec_tables import HAND_MOTORS
 
-NAMES = [m.name for m in HAND_MOTORS]
 TOP = np.array([m.upper for m in HAND_MOTORS])
 
 
@@ -19,7 +18,7 @@ class _FakeTask:
     """The env facts the policy reads, without physics: a grasp 5 cm along -y."""
 
     def __init__(self):
-        self.action_mapping = ActionMapping(NAMES, np.zeros(9), TOP)
+        self.action_mapping = ActionMapping(HAND_MOTORS, np.zeros(9), TOP)
         self.cartesian_target = np.array([-0.3, 0.2, 1.0, 0.0, 0.0, 0.0])
         self.grasp_pose = SimpleNamespace(position=np.array([-0.3, 0.15, 1.0]))
         self.unwrapped = self

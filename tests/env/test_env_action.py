@@ -15,7 +15,7 @@ HIGH = np.array([m.upper for m in HAND_MOTORS])
 
 
 def test_action_scales_follow_the_spec():
-    scales = action_scales(NAMES)
+    scales = action_scales(HAND_MOTORS)
     assert scales.shape == (15,)
     np.testing.assert_allclose(scales[:3], 0.002)
     np.testing.assert_allclose(scales[3:6], 0.01)
@@ -24,13 +24,13 @@ def test_action_scales_follow_the_spec():
 
 
 def test_scale_clips_to_unit_box():
-    mapping = ActionMapping(NAMES, LOW, HIGH)
+    mapping = ActionMapping(HAND_MOTORS, LOW, HIGH)
     scaled = mapping.scale(np.full(15, 3.0))
     np.testing.assert_allclose(scaled, mapping.scales)
 
 
 def test_finger_targets_add_to_current_positions_and_clip_to_range():
-    mapping = ActionMapping(NAMES, LOW, HIGH)
+    mapping = ActionMapping(HAND_MOTORS, LOW, HIGH)
     current = np.full(9, 0.05)
     action = np.zeros(15)
     action[6] = 0.5  # +0.1 rad
@@ -56,7 +56,7 @@ def test_finger_targets_add_to_current_positions_and_clip_to_range():
     ],
 )
 def test_a_non_finite_or_misshapen_action_is_a_one_line_value_error(action, message):
-    mapping = ActionMapping(NAMES, LOW, HIGH)
+    mapping = ActionMapping(HAND_MOTORS, LOW, HIGH)
     with pytest.raises(InvalidActionError) as error:
         mapping.scale(action)
     assert isinstance(error.value, ValueError)  # the Gymnasium convention
@@ -64,7 +64,7 @@ def test_a_non_finite_or_misshapen_action_is_a_one_line_value_error(action, mess
 
 
 def test_normalise_inverts_scale_within_one_step():
-    mapping = ActionMapping(NAMES, LOW, HIGH)
+    mapping = ActionMapping(HAND_MOTORS, LOW, HIGH)
     action = np.linspace(-0.9, 0.9, 15)
     scaled = mapping.scale(action)
     np.testing.assert_allclose(mapping.normalise(scaled[:6], scaled[6:]), action)

@@ -1,9 +1,10 @@
 """The scripted demonstrations (docs/task.md section 7): approach along the grasp line, close the
 hand, lift.
 
-Expressed as env actions (15-D in [-1, 1]), so agents can store them in replay buffers like any
-policy's actions, and closed-loop on the cartesian target and the motor positions, so that a
-perturbed action (noise injected into the demonstrations) is corrected by the next:
+Expressed as env actions (in [-1, 1], 15-D for the iCub), so agents can store them in replay
+buffers like any policy's actions, and closed-loop on the cartesian target and the motor
+positions, so that a perturbed action (noise injected into the demonstrations) is corrected by
+the next:
 
     policy = DemonstrationPolicy()
     obs, info = env.reset(seed=0)
@@ -17,9 +18,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from icub_grasp_env.robot.spec_tables import HAND_MOTORS
+from icub_grasp_env.robot.description import ICUB
 
-HELD_MOTORS = ("r_hand_finger", "r_thumb_oppose")  # abduction and thumb opposition stay put
 LIFT_STEP = 0.002  # m per env step
 
 
@@ -30,9 +30,9 @@ class DemonstrationPolicy:
     grasp line to `approach_past` metres beyond the grasp pose, in equal steps (at most 2 mm
     each). Closing ramps each flexion motor from its start value to the top of its range; a
     motor's target never leads its position by more than `close_lead` steps of the ramp (so a
-    finger blocked by the object presses gently, not with the full ramp). Abduction and thumb
-    opposition hold their start values. The lift raises the target 2 mm per step while the
-    flexion motors keep their closed targets.
+    finger blocked by the object presses gently, not with the full ramp). The spread motors
+    (abduction and thumb opposition: `RobotDescription.spread_motors`) hold their start values.
+    The lift raises the target 2 mm per step while the flexion motors keep their closed targets.
 
     Defaults chosen on seeds 0-19 of the built-in sugar box / tomato soup can / mustard bottle
     (lifts out of 20, fresh cache): stopping at the grasp pose left the object's centre 5 cm off
@@ -59,8 +59,8 @@ class DemonstrationPolicy:
         self.close_steps = close_steps
         self.close_lead = close_lead
         self.approach_past = approach_past
-        self._closing = np.array([m.name not in HELD_MOTORS for m in HAND_MOTORS])
-        self._top = np.array([m.upper for m in HAND_MOTORS])
+        self._closing = np.array([m.name not in ICUB.spread_motors for m in ICUB.motors])
+        self._top = np.array([m.upper for m in ICUB.motors])
 
     def reset(self, env: gym.Env) -> None:
         """Read this episode's grasp and start from the env (call right after env.reset)."""

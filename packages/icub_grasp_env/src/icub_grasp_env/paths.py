@@ -1,4 +1,5 @@
-"""Where generated models and the user's object library live on disk."""
+"""Where the env's generated models live on disk (the object library's folder is the converter's:
+`icub_grasp_env.converter.default_library`)."""
 
 from __future__ import annotations
 
@@ -16,11 +17,3 @@ def cache_dir() -> Path:
     path = Path(root).expanduser() if root else Path(platformdirs.user_cache_dir(APP_NAME))
     path.mkdir(parents=True, exist_ok=True)
     return path
-
-
-def assets_dir() -> Path:
-    """The user's object library: `$ICUB_GRASP_ASSETS` or `<user data dir>/objects`."""
-    root = os.environ.get("ICUB_GRASP_ASSETS")
-    if root:
-        return Path(root).expanduser()
-    return Path(platformdirs.user_data_dir(APP_NAME)) / "objects"

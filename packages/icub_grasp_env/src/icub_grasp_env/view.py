@@ -39,8 +39,9 @@ def render_initial_posture(camera: str, width: int, height: int) -> np.ndarray:
 
 def _write_png(image: np.ndarray, path: Path) -> None:
     """Write `image` to `path` through a temporary file in the same folder (atomic)."""
-    from asset_convert.atomic import atomic_file
     from PIL import Image
+
+    from icub_grasp_env.converter import atomic_file
 
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_file(path) as stream:

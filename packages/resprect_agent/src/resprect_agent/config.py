@@ -72,6 +72,12 @@ class Config:
     learning_rate: float = _f(
         3e-4, "Adam learning rate of actor, critics and entropy coefficient", _real(0, 1)
     )
+    actor_learning_rate: float | None = _f(
+        None,
+        "Adam learning rate of the actor alone (CleanRL's policy_lr): a slower actor gives the "
+        "critics time to correct what it exploits; none: learning_rate, the paper",
+        Allowed(lambda v: v is None or 0 < v <= 1, "none or a number in (0, 1]"),
+    )
     gamma: float = _f(0.99, "discount factor", _real(0, 1, low_in=True))
     buffer_size: int = _f(1_000_000, "replay buffer capacity in transitions", _count(1))
     hidden_sizes: tuple[int, ...] = _f(
@@ -190,9 +196,9 @@ class Config:
     )
     critic_burn_in: int = _f(
         0,
-        "env steps at the start of a fresh run in which only the critics train (the actor and "
-        "alpha stay as they are; Silver et al. 2018's burn-in for residual policies; 0: none, "
-        "the paper)",
+        "methods from a base (finetune, residual, resprect): env steps at the start of a fresh "
+        "run in which only the critics train (the actor and alpha stay as they are; Silver et "
+        "al. 2018's burn-in for residual policies); 0: none, the paper",
         _count(0),
     )
     residual_init_std: float = _f(
@@ -202,11 +208,18 @@ class Config:
         "al. 2018 start residuals at zero); 0: random, the paper",
         Allowed(lambda v: v == 0 or 0.01 <= v <= 1, "0 or a number in [0.01, 1]"),
     )
+    residual_scale: float = _f(
+        1.0,
+        "residual methods: the residual's bound as a fraction of each action entry's half range, "
+        "so the total action stays that near the base's (the perturbation bound of BCQ, Fujimoto "
+        "et al. 2019); 1: the full range, the paper",
+        _real(0, 1),
+    )
     residual_penalty: float = _f(
         0.0,
-        "weight of mean|Q| * mean(mu^2) in the actor loss, mu the actor's deterministic action: "
-        "for the residual methods the residual, held near the base where the critics give no "
-        "reason to leave it (TD3+BC's scale, with the base as the data); 0: none, the paper",
+        "residual methods: weight of mean|Q| * mean(mu^2) in the actor loss, mu the residual "
+        "actor's deterministic action, held near the base where the critics give no reason to "
+        "leave it (TD3+BC's scale, with the base as the data); 0: none, the paper",
         _real(0, low_in=True),
     )
     demo_noise: float = _f(
@@ -222,6 +235,37 @@ class Config:
     )
     reptile_meta_iterations: int = _f(
         100, "reptile meta iterations (objects visited round robin)", _count(1)
+    )
+    # ppo: rsl_rl's PPO (methods/ppo.py); its networks take hidden_sizes and gamma from above,
+    # the defaults are rsl_rl's own (its PPO class and Isaac Lab's runner settings)
+    ppo_num_envs: int = _f(64, "ppo: parallel envs of the vector env", _count(1))
+    ppo_vectorization: str = _f(
+        "async",
+        "ppo: async (one env per process) or sync (all envs in the training process)",
+        _one_of("async", "sync"),
+    )
+    ppo_steps_per_env: int = _f(24, "ppo: env steps per env in each rollout", _count(1))
+    ppo_epochs: int = _f(5, "ppo: passes over each rollout", _count(1))
+    ppo_mini_batches: int = _f(4, "ppo: minibatches per pass", _count(1))
+    ppo_learning_rate: float = _f(
+        1e-3, "ppo: initial Adam learning rate (then adapted to ppo_desired_kl)", _real(0, 1)
+    )
+    ppo_desired_kl: float = _f(
+        0.01, "ppo: the KL divergence per update that the learning rate is adapted to", _real(0)
+    )
+    ppo_clip: float = _f(0.2, "ppo: clip range of the probability ratio and value", _real(0, 1))
+    ppo_lam: float = _f(0.95, "ppo: GAE lambda", _real(0, 1, low_in=True))
+    ppo_entropy_coef: float = _f(0.01, "ppo: weight of the entropy bonus", _real(0, low_in=True))
+    ppo_value_loss_coef: float = _f(1.0, "ppo: weight of the value loss", _real(0))
+    ppo_max_grad_norm: float = _f(1.0, "ppo: gradient norm clip", _real(0))
+    ppo_init_std: float = _f(1.0, "ppo: initial std of the Gaussian policy", _real(0))
+    ppo_obs_normalization: bool = _f(
+        True, "ppo: normalise observations by running mean and std (rsl_rl's normaliser)"
+    )
+    ppo_privileged_critic: bool = _f(
+        False,
+        "ppo on ICubGrasp envs: the critic also sees the true object pose (an asymmetric "
+        "actor-critic); the actor never does",
     )
 
     def __post_init__(self) -> None:
@@ -259,10 +303,15 @@ PRESETS: dict[str, Config] = {
         bc_q_filter=False,
         demo_close_steps=40,
         demo_noise=0.3,
+        residual_init_std=0.1,  # the residual methods start at the base, exploring around it
+        critic_burn_in=5_000,  # from a base, the critics first learn the new object alone
+        residual_penalty=10.0,  # and the residual stays near the base (RESPRECT collapses without)
         hand_frame_obs=True,
         ik_failure="hold",
         reptile_inner_steps=500,
         reptile_meta_iterations=20,
+        ppo_num_envs=8,
+        ppo_steps_per_env=64,
     ),
     "pendulum": Config(  # SAC on Pendulum-v1 in 10k steps (the learning test, the example)
         hidden_sizes=(128, 128),

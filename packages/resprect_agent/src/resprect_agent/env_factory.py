@@ -1,10 +1,18 @@
-"""Making the env a run trains on: the registered id, the object(s), optional visual features."""
+"""Making the env a run trains on: the registered id, the object(s), optional visual features.
+
+Any registered Gymnasium env with a Box action space trains (its Dict or goal observation is
+flattened by ``core.flatten``); gymnasium-robotics' ids are registered when that package is
+installed (the ``robotics`` extra), and their ``info["success"]`` is read as ``is_success``.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import importlib
+import io
+import traceback
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -27,6 +35,7 @@ class EnvSpec:
     ik_failure: str = "terminate"  # ICubGrasp envs: "terminate" or "hold" (Config.ik_failure)
     grasp_planner: str = "superquadrics"  # ICubGrasp envs: or "vgn" (Config.grasp_planner)
     vgn_weights: str | None = None  # ICubGrasp envs with VGN: its weights file (None: env var)
+    privileged: bool = False  # ICubGrasp envs: the true object pose too (ppo's critic)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values for a checkpoint."""
@@ -39,10 +48,36 @@ def register_icub() -> None:
         importlib.import_module("icub_grasp_env")
 
 
+def register_robotics() -> bool:
+    """Register gymnasium-robotics' ids; False where that package is not installed. Its import
+    prints a Farama notice to stderr (1.4.2: the Adroit Dense-v1 rewards changed in 1.2.1), kept
+    out of the CLI's one-line errors."""
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):
+            robotics = importlib.import_module("gymnasium_robotics")
+    except ImportError:
+        return False
+    gym.register_envs(robotics)
+    return True
+
+
+class IsSuccessInfo(gym.Wrapper):
+    """Copies ``info["success"]`` (gymnasium-robotics' Adroit tasks) to ``info["is_success"]``."""
+
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        """The env's step, ``is_success`` added where the env names it ``success``."""
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if "is_success" not in info and "success" in info:
+            info = {**info, "is_success": bool(info["success"])}
+        return obs, reward, terminated, truncated, info
+
+
 def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.Env:
     """A new env of ``spec`` (on ``obj`` instead of ``spec.obj`` when given)."""
-    if spec.id.startswith("ICubGrasp"):
+    icub = spec.id.startswith("ICubGrasp")
+    if icub:
         register_icub()
+    known = icub or ":" in spec.id or spec.id in gym.registry or register_robotics()
     kwargs: dict[str, Any] = {}
     name = obj or spec.obj
     if name is not None:  # "a,b" on the command line is the env's list ["a", "b"]
@@ -52,7 +87,9 @@ def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.
         kwargs["obj"] = names if "," in name else names[0]
     if spec.features != "none":
         kwargs["obs_mode"] = "pixels"
-    if spec.id.startswith("ICubGrasp"):
+    if icub:
+        if spec.privileged:
+            kwargs["privileged"] = True
         if spec.hand_frame:
             kwargs["hand_frame"] = True
         if spec.ik_failure != "terminate":
@@ -65,7 +102,17 @@ def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.
     try:
         env = gym.make(spec.id, **kwargs)
     except gym.error.Error as err:
-        raise EnvSetupError(f"cannot make env {spec.id!r}: {err}") from None
+        hint = "" if known else " (gymnasium-robotics ids need: pip install -e '.[robotics]')"
+        raise EnvSetupError(f"cannot make env {spec.id!r}: {err}{hint}") from None
+    except AssertionError as err:  # gymnasium-robotics' goal tasks on mujoco 4 (README)
+        where = traceback.extract_tb(err.__traceback__)[-1]
+        said = f": {err}" if str(err) else ""
+        raise EnvSetupError(
+            f"cannot make env {spec.id!r}: an assertion failed in {where.name} "
+            f"({Path(where.filename).name}:{where.lineno}){said}"
+        ) from None
+    if not icub:
+        env = IsSuccessInfo(env)
     if spec.features != "none":
         from resprect_agent.features import FlareObservation, make_encoder
 

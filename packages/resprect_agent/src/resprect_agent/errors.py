@@ -30,3 +30,7 @@ class EnvSetupError(ResprectError):
 
 class RunFolderError(ResprectError):
     """A folder given as a training run that lacks its config.json or metrics.csv."""
+
+
+class GridError(ResprectError, ValueError):
+    """A grid file with an unknown key, method or object, or resources no trial can have."""

@@ -13,6 +13,7 @@ import json
 import random
 import shutil
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +53,7 @@ from resprect_agent.env_factory import FEATURES, EnvSpec, make_env
 from resprect_agent.errors import ConfigError, ResprectError
 from resprect_agent.methods import METHODS, Context, Method, get_method
 from resprect_agent.methods.base_policy import spaces_of
+from resprect_agent.methods.ppo import PPOMethod, train_ppo
 
 SHIPPED_README = "resprect_agent/bases/README.md"
 
@@ -115,6 +117,7 @@ def default_preset() -> str:
 # (122-172 updates/s at 2 threads: ~147); a 2x2048 update on the state runs at 5.9-6.6/s
 UPDATE_S = {(256, 256): 1 / 147, (2048, 2048): 1 / 6.2}  # seconds of one update, by hidden_sizes
 STEP_S = 1 / 64 - UPDATE_S[256, 256]  # seconds of a training env step besides its updates
+GPAYN_SETUP_S = 7 * 60  # G-PAYN's demonstrations and pre-training at the cpu preset (README)
 
 
 def estimated_seconds(config: Config, device: torch.device, features: str) -> float | None:
@@ -141,8 +144,8 @@ def plan_line(preset: str | None, config: Config, device: torch.device, features
     else:
         rate = config.total_timesteps / seconds
         estimate = (
-            f"about {_duration(seconds)} at ~{rate:.0f} env steps/s, an estimate from the rates "
-            "measured on a 2-core CPU (README)"
+            f"about {duration_text(seconds)} at ~{rate:.0f} env steps/s, an estimate from the "
+            "rates measured on a 2-core CPU (README)"
         )
     return (
         f"preset {name}{why}: {config.total_timesteps:,} env steps, {estimate}; "
@@ -150,7 +153,7 @@ def plan_line(preset: str | None, config: Config, device: torch.device, features
     )
 
 
-def _duration(seconds: float) -> str:
+def duration_text(seconds: float) -> str:
     """Seconds as a person reads them: 45 s, 26 min, 47 h."""
     if seconds < 120:
         return f"{seconds:.0f} s"
@@ -182,9 +185,13 @@ def run_meta(
     }
 
 
-def train(args: argparse.Namespace) -> Path:
-    """Run the command; returns the output folder."""
+def train(
+    args: argparse.Namespace, on_checkpoint: Callable[[int, float], None] | None = None
+) -> Path:
+    """Run the command; returns the output folder. ``on_checkpoint(step, wall_time)`` is called
+    after each checkpoint is written (the grid's progress lines)."""
     method = get_method(args.method)
+    method.check_installed()
     out = (
         args.out
         or Path("runs") / f"{method.name}-{(args.obj or args.env).replace(',', '+')}-{args.seed}"
@@ -215,13 +222,13 @@ def train(args: argparse.Namespace) -> Path:
     )  # fmt: skip
     seed_everything(args.seed)
     device = resolve_device(config.device)
-    if resumed is None and method.trains:
+    if resumed is None and method.trains and not isinstance(method, PPOMethod):
         line = plan_line(args.preset, config, device, args.features)
         if method.name == "gpayn":  # the demonstrations and pre-training come first
             line += (
                 f"; first {config.gpayn_demo_transitions:,} demonstration steps and "
-                f"2 x {config.gpayn_pretrain_steps:,} pre-training updates (7 min at the cpu "
-                "preset on a loaded 2-core CPU)"
+                f"2 x {config.gpayn_pretrain_steps:,} pre-training updates "
+                f"({duration_text(GPAYN_SETUP_S)} at the cpu preset on a loaded 2-core CPU)"
             )
         print(line, flush=True)
     torch.set_num_threads(resolve_threads(config.torch_threads, config.hidden_sizes, device))
@@ -246,16 +253,26 @@ def train(args: argparse.Namespace) -> Path:
             indent=2,
         ).encode(),
     )
+    for stale in last.parent.glob(f".{last.name}.*.tmp"):  # left by a run killed while saving
+        stale.unlink()
     hparams = {"method": method.name, "seed": args.seed, "obj": args.obj, **to_dict(config)}
     if env is None:
         evaluate_only(method, eval_env, ctx, MetricsLog(out, hparams))
+        return out
+    if isinstance(method, PPOMethod):  # rsl_rl's runner steps a vector env of its own
+        meta = run_meta(method, config, spec, ObsFlattener(env.observation_space), env, None)
+        env.close()
+        log = MetricsLog(out, hparams, resume_step=resumed["progress"]["step"] if resumed else None)
+        train_ppo(out, ctx, spec, eval_env, log, meta, resumed, on_checkpoint)
+        log.close()
         return out
     env.action_space.seed(args.seed)
 
     flatten = ObsFlattener(env.observation_space)
     agent = method.make_agent(flatten, env, ctx)
     buffer = method.make_buffer(ctx, flatten.dim, env.action_space.shape[0])
-    trainer = Trainer(agent, env, buffer, flatten, config)
+    burn_in = config.critic_burn_in if method.needs_base else 0  # from a base's critics only
+    trainer = Trainer(agent, env, buffer, flatten, config, burn_in)
     meta = run_meta(
         method, config, spec, flatten, env, base if resumed else method.base_record(env, ctx)
     )
@@ -273,13 +290,13 @@ def train(args: argparse.Namespace) -> Path:
         method.warm_start(agent, flatten, env, ctx)
         method.before_training(trainer, ctx)
         trainer.reset(seed=args.seed)
-    for stale in last.parent.glob(f".{last.name}.*.tmp"):  # left by a run killed while saving
-        stale.unlink()
 
     def save(wall_time: float) -> None:
         progress = {"trainer": trainer.state_dict(), "wall_time": wall_time}
         kept = buffer if config.save_buffer else None
         save_checkpoint(last, checkpoint_contents(agent, kept, progress, env, meta), out / PREVIOUS)
+        if on_checkpoint is not None:
+            on_checkpoint(trainer.step, wall_time)
 
     log = MetricsLog(out, hparams, resume_step=trainer.step if resumed else None)
     policy = lambda obs: agent.act(flatten(obs), deterministic=True)  # noqa: E731

@@ -1,37 +1,44 @@
-"""The 15-D action of ICubGrasp-v0 (docs/task.md section 4): cartesian and hand motor targets."""
+"""The action of ICubGrasp-v0 (docs/task.md section 4): cartesian and hand motor targets, 6 + one
+per motor of the robot description (15 for the iCub)."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
 import numpy as np
+from gymnasium import spaces
 
 from icub_grasp_env.errors import InvalidActionError
+from icub_grasp_env.robot.description import RobotDescription
+from icub_grasp_env.robot.spec_tables import HandMotor
 
 CARTESIAN_DIM = 6
 CARTESIAN_NAMES = ("x", "y", "z", "yaw", "pitch", "roll")
 POSITION_STEP = 0.002  # m per unit action along x, y, z
 ROTATION_STEP = 0.01  # rad per unit action of yaw, pitch, roll
-FINGER_STEP = 0.2  # rad per unit action of a hand motor
-PINKY_STEP = 0.4  # rad per unit action of the coupled ring + little motor
-PINKY_MOTOR = "r_pinky"
 
 
-def action_scales(motor_names: Sequence[str]) -> np.ndarray:
-    """Physical size of one unit of each action: 3 positions, 3 angles, then the 9 motors."""
-    fingers = [PINKY_STEP if name == PINKY_MOTOR else FINGER_STEP for name in motor_names]
-    return np.array([POSITION_STEP] * 3 + [ROTATION_STEP] * 3 + fingers, dtype=np.float64)
+def action_space(robot: RobotDescription) -> spaces.Box:
+    """The normalised action: the cartesian increment, then one entry per hand motor."""
+    return spaces.Box(-1.0, 1.0, shape=(CARTESIAN_DIM + len(robot.motors),), dtype=np.float32)
+
+
+def action_scales(motors: Sequence[HandMotor]) -> np.ndarray:
+    """Physical size of one unit of each action: 3 positions, 3 angles, then each motor's step."""
+    steps = [motor.action_step for motor in motors]
+    return np.array([POSITION_STEP] * 3 + [ROTATION_STEP] * 3 + steps, dtype=np.float64)
 
 
 class ActionMapping:
     """Turns a normalised action into a cartesian target increment and clipped motor targets."""
 
-    def __init__(self, motor_names: Sequence[str], ctrl_low: np.ndarray, ctrl_high: np.ndarray):
-        self.scales = action_scales(motor_names)
+    def __init__(self, motors: Sequence[HandMotor], ctrl_low: np.ndarray, ctrl_high: np.ndarray):
+        self.scales = action_scales(motors)
         self.ctrl_low = np.asarray(ctrl_low, dtype=np.float64)
         self.ctrl_high = np.asarray(ctrl_high, dtype=np.float64)
         self.dim = self.scales.size
-        self.names = (*CARTESIAN_NAMES, *motor_names)  # what each entry drives, for errors
+        names = (motor.name for motor in motors)
+        self.names = (*CARTESIAN_NAMES, *names)  # what each entry drives, for errors
 
     def scale(self, action: np.ndarray) -> np.ndarray:
         """The action (as float64) clipped to [-1, 1] times the step sizes (dx..droll, motors).

@@ -9,7 +9,8 @@ import numpy as np
 
 
 class FingertipTouch:
-    """Which fingertips (thumb, index, middle, ring, little) touch any geom of the object body.
+    """Which fingertips (in the given order; the iCub's: thumb, index, middle, ring, little) touch
+    any geom of the object body.
 
     A geom-pair table maps each contact to the finger it shows touching, or to a spare slot for
     every other pair, so one lookup per contact reads the whole contact list. The table is a
@@ -39,5 +40,5 @@ class FingertipTouch:
         return touch
 
     def __call__(self, data: mujoco.MjData) -> np.ndarray:
-        """The touch vector (5,) of 0.0 / 1.0."""
+        """The touch vector (one entry per fingertip) of 0.0 / 1.0."""
         return np.array(self.flags(data))

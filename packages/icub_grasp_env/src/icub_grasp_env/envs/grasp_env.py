@@ -9,10 +9,9 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import mujoco
 import numpy as np
-from gymnasium import spaces
 
 from icub_grasp_env.envs import arguments
-from icub_grasp_env.envs.action import ActionMapping
+from icub_grasp_env.envs.action import ActionMapping, action_space
 from icub_grasp_env.envs.camera import HeadCamera
 from icub_grasp_env.envs.contacts import FingertipTouch
 from icub_grasp_env.envs.gaze import GazeTracker
@@ -33,13 +32,8 @@ from icub_grasp_env.envs.viewer import RENDER_SIZE, SceneViewer
 from icub_grasp_env.errors import PlanningError
 from icub_grasp_env.objects import ObjectAsset, resolve
 from icub_grasp_env.planning import GraspPose, IKSolver
-from icub_grasp_env.robot.spec_tables import (
-    HAND_MOTORS,
-    OBJECT_AREA,
-    TABLE_HALF_SIZE,
-    TABLE_POS,
-    TABLE_TOP_Z,
-)
+from icub_grasp_env.robot.description import ICUB
+from icub_grasp_env.robot.spec_tables import OBJECT_AREA, TABLE_HALF_SIZE, TABLE_POS, TABLE_TOP_Z
 
 FRAME_SKIP = 5
 OBJECT_DRAWS = 3  # objects tried per reset when `obj` holds several (one may have no grasp)
@@ -225,9 +219,9 @@ class ICubGraspEnv(gym.Env):
             for name in self.object_names:
                 self._asset(name)
         self.frame_skip = FRAME_SKIP
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(15,), dtype=np.float32)
+        self.action_space = action_space(ICUB)
         self.observation_space = observation_space(
-            obs_mode, self.privileged, self.image_size, self.hand_frame
+            ICUB, obs_mode, self.privileged, self.image_size, self.hand_frame
         )
         self._scenes: dict[str, tuple[Scene, mujoco.MjData]] = {}
         self._camera: HeadCamera | None = None
@@ -259,7 +253,7 @@ class ICubGraspEnv(gym.Env):
         self._ik = IKSolver(scene.model, scene.ids.hand_site, scene.ids.arm_joints)
         self._touch = FingertipTouch(scene.model, scene.ids.fingertip_geoms, scene.ids.object_body)
         ranges = scene.model.actuator_ctrlrange[scene.ids.hand_actuators]
-        self._mapping = ActionMapping([m.name for m in HAND_MOTORS], ranges[:, 0], ranges[:, 1])
+        self._mapping = ActionMapping(ICUB.motors, ranges[:, 0], ranges[:, 1])
         self.close_renderers()
         pixels = self.image_size if self.obs_mode == "pixels" else None
         self._camera = HeadCamera(scene.model, scene.ids.head_camera, pixels)

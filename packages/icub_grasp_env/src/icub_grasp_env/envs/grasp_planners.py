@@ -8,21 +8,10 @@ import numpy as np
 
 from icub_grasp_env.planning import GraspPose, fit_superquadric
 from icub_grasp_env.planning.grasp import DEFAULT_CONES, plan_grasps
+from icub_grasp_env.robot.description import ICUB
 
-RIGHT_HAND_POINTS = np.array(
-    [
-        [0.0, 0.0, 0.0],  # palm centre (r_hand_dh_frame)
-        [-0.05, -0.033, 0.009],  # palm front corners
-        [-0.05, 0.033, 0.009],
-        [0.03, -0.033, 0.009],
-        [0.03, 0.033, 0.009],
-        [0.09, -0.022, 0.0],  # index and little fingertips, fingers open
-        [0.078, 0.022, 0.0],
-        [-0.015, -0.03, 0.04],  # the opposed thumb, middle and tip
-        [-0.014, -0.03, 0.082],
-    ]
-)
-"""Points of the open right hand in its r_hand_dh_frame (m): none may enter the object."""
+RIGHT_HAND_POINTS = np.array(ICUB.open_hand_points)
+"""The open hand's points (`RobotDescription.open_hand_points`), as plan_grasp takes them."""
 
 GRASP_OFFSET = (0.03, -0.03, 0.0)
 """Where the object centre sits in the hand frame at the grasp, off the palm centre: 4.5 cm along

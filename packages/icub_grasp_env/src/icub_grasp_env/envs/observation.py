@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+from icub_grasp_env.robot.description import RobotDescription
+
 OBS_MODES = ("state", "pixels")
 NUM_FRAMES = 3  # pixels holds the frames t, t-1, t-2, most recent first
-NUM_MOTORS = 9
-NUM_FINGERS = 5
 
 
 def _unbounded(size: int) -> spaces.Box:
@@ -16,14 +16,18 @@ def _unbounded(size: int) -> spaces.Box:
 
 
 def observation_space(
-    obs_mode: str, privileged: bool, image_size: tuple[int, int], hand_frame: bool = False
+    robot: RobotDescription,
+    obs_mode: str,
+    privileged: bool,
+    image_size: tuple[int, int],
+    hand_frame: bool = False,
 ) -> spaces.Dict:
-    """The Dict space: cartesian, joints, touch, superquadric_center (+ center_in_hand and
-    hand_rotation, + pixels, + object_pose)."""
+    """The Dict space: cartesian, joints (one per motor of `robot`), touch (one per fingertip),
+    superquadric_center (+ center_in_hand and hand_rotation, + pixels, + object_pose)."""
     keys: dict[str, spaces.Space] = {
         "cartesian": _unbounded(6),
-        "joints": _unbounded(NUM_MOTORS),
-        "touch": spaces.Box(0.0, 1.0, shape=(NUM_FINGERS,), dtype=np.float64),
+        "joints": _unbounded(len(robot.motors)),
+        "touch": spaces.Box(0.0, 1.0, shape=(len(robot.fingertips),), dtype=np.float64),
         "superquadric_center": _unbounded(3),
     }
     if hand_frame:

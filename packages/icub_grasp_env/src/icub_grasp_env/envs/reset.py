@@ -19,6 +19,7 @@ from icub_grasp_env.envs.views import SceneViews
 from icub_grasp_env.errors import PlanningError
 from icub_grasp_env.objects import ObjectAsset
 from icub_grasp_env.planning import GraspPose, IKSolver, pregrasp_pose
+from icub_grasp_env.robot.description import ICUB
 
 FAR_PREGRASP = 0.10  # m before the grasp: the first IK target
 NEAR_PREGRASP = 0.05  # m before the grasp: where the policy starts
@@ -32,18 +33,6 @@ RESET_IK_ITERS = 200
 START_TOLERANCE = 0.01  # m: the pregrasp IK must be this close, or the first steps' IK fails
 SCREEN_ITERS = 50  # IK iterations after which a target still SCREEN_ERROR away is given up
 SCREEN_ERROR = 0.08  # m; of the targets that far after 50 iterations, next to none get in reach
-IK_STARTS: tuple[dict[str, float], ...] = (
-    {},
-    {"r_shoulder_yaw": 1.1},
-    {"r_elbow": 1.6},
-    {"r_wrist_prosup": 0.75},
-)
-"""Postures the reset's IK starts from, in turn: the initial posture, then with one joint moved.
-From the initial posture alone, IK stops in a local minimum short of some reachable targets; each
-of these starts reached some of them (found by trying single-joint moves over seeded resets)."""
-PARKED_ARM = {"torso_pitch": 0.0, "r_shoulder_pitch": 0.0, "r_shoulder_roll": 0.4, "r_elbow": 0.3}
-"""Where the arm waits while the object is put down and seen: hanging beside the body, clear of the
-table, the placement area and the head camera's view."""
 
 
 @dataclass(frozen=True)
@@ -102,11 +91,11 @@ class EpisodeStarter:
         ids = scene.ids
         self.object_geoms = np.flatnonzero(scene.model.geom_bodyid == ids.object_body)
         self.ik = IKSolver(scene.model, ids.hand_site, ids.arm_joints)
-        parked = [scene.model.joint(name).id for name in PARKED_ARM]
+        parked = [scene.model.joint(name).id for name in ICUB.parked_arm]
         self._parked_qpos = scene.model.jnt_qposadr[parked]
-        self._parked_ctrl = np.array([scene.model.actuator(name).id for name in PARKED_ARM])
-        self._parked = np.array(list(PARKED_ARM.values()))
-        self._ik_starts = [_arm_posture(scene, moved) for moved in IK_STARTS]
+        self._parked_ctrl = np.array([scene.model.actuator(name).id for name in ICUB.parked_arm])
+        self._parked = np.array(list(ICUB.parked_arm.values()))
+        self._ik_starts = [_arm_posture(scene, moved) for moved in ICUB.ik_starts]
 
     def _gaze(self, data: mujoco.MjData, target: np.ndarray) -> None:
         """Turn the head camera towards `target`; the neck servos hold it."""

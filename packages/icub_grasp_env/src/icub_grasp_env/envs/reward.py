@@ -7,12 +7,14 @@ import math
 import mujoco
 import numpy as np
 
+from icub_grasp_env.robot.description import ICUB
+
 LIFT_REWARD_SCALE = 1000.0  # per metre of object height change in one step
 ALIGNMENT_REWARD_SCALE = (
     100.0  # per metre of decrease of the centre's distance to the approach axis
 )
 MIN_FINGERS = 2  # fingertips in contact before the lift term may be positive
-NUM_FINGERS = 5
+NUM_FINGERS = len(ICUB.fingertips)
 SUCCESS_REWARD = 1.0  # added to the shaping terms on the success step
 FAILURE_REWARD = -1.0  # the whole reward on a moved or fallen object and on the timeout step
 

@@ -10,12 +10,9 @@ import numpy as np
 
 from icub_grasp_env.errors import ModelBuildError
 from icub_grasp_env.robot import add_object, scene_spec, set_initial_posture
+from icub_grasp_env.robot.description import ICUB, tip_geom
 from icub_grasp_env.robot.scene import OBJECT_BODY, OBJECT_JOINT
-from icub_grasp_env.robot.spec_tables import ARM_JOINTS, FINGERTIPS, HAND_MOTORS
 
-GAZE_JOINTS = ("neck_pitch", "neck_yaw")
-HAND_SITE = "r_hand_dh_frame"
-HEAD_CAMERA = "head_camera"
 TABLE_GEOM = "table"
 
 
@@ -53,25 +50,25 @@ class SceneIds:
             mujoco.mjtObj.mjOBJ_ACTUATOR,
             mujoco.mjtObj.mjOBJ_GEOM,
         )
-        arm_joints = np.array([_id(model, jnt, name) for name in ARM_JOINTS])
-        gaze_joints = np.array([_id(model, jnt, name) for name in GAZE_JOINTS])
+        arm_joints = np.array([_id(model, jnt, name) for name in ICUB.arm_joints])
+        gaze_joints = np.array([_id(model, jnt, name) for name in ICUB.gaze_joints])
         free = _id(model, jnt, OBJECT_JOINT)
         qpos, qvel = model.jnt_qposadr[free], model.jnt_dofadr[free]
         return cls(
-            hand_site=_id(model, mujoco.mjtObj.mjOBJ_SITE, HAND_SITE),
-            head_camera=_id(model, mujoco.mjtObj.mjOBJ_CAMERA, HEAD_CAMERA),
+            hand_site=_id(model, mujoco.mjtObj.mjOBJ_SITE, ICUB.end_effector),
+            head_camera=_id(model, mujoco.mjtObj.mjOBJ_CAMERA, ICUB.head_camera),
             table_geom=_id(model, geom, TABLE_GEOM),
             object_body=_id(model, mujoco.mjtObj.mjOBJ_BODY, OBJECT_BODY),
             object_qpos=slice(qpos, qpos + 7),
             object_qvel=slice(qvel, qvel + 6),
             arm_joints=arm_joints,
             arm_qpos=model.jnt_qposadr[arm_joints],
-            arm_actuators=np.array([_id(model, act, name) for name in ARM_JOINTS]),
-            hand_actuators=np.array([_id(model, act, motor.name) for motor in HAND_MOTORS]),
-            fingertip_geoms=np.array([_id(model, geom, f"{f}_tip_collision") for f in FINGERTIPS]),
+            arm_actuators=np.array([_id(model, act, name) for name in ICUB.arm_joints]),
+            hand_actuators=np.array([_id(model, act, name) for name in ICUB.motor_names]),
+            fingertip_geoms=np.array([_id(model, geom, tip_geom(f)) for f in ICUB.fingertips]),
             gaze_qpos=model.jnt_qposadr[gaze_joints],
             gaze_range=model.jnt_range[gaze_joints],
-            gaze_actuators=np.array([_id(model, act, name) for name in GAZE_JOINTS]),
+            gaze_actuators=np.array([_id(model, act, name) for name in ICUB.gaze_joints]),
         )
 
 

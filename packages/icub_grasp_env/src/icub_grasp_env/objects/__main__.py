@@ -10,9 +10,9 @@ import argparse
 import logging
 import sys
 
+from icub_grasp_env.converter import default_library
 from icub_grasp_env.objects import library
 from icub_grasp_env.objects.library import list_objects, object_sets, resolve, user_library
-from icub_grasp_env.paths import assets_dir
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
 def _listing(every: bool) -> int:
     """The listing of `main` (`every`: the procedural shapes one by one too)."""
     sets = object_sets()
-    print(f"library: {assets_dir()} ($ICUB_GRASP_ASSETS; asset-convert adds to it)")
+    print(f"library: {default_library()} ($ICUB_GRASP_ASSETS; asset-convert adds to it)")
     for name, members in sets.items():
         print(f"set {name!r}: {len(members)} objects")
     procedural = set(sets["procedural"])

@@ -7,13 +7,16 @@ from dataclasses import asdict
 from functools import cache
 from pathlib import Path
 
-import asset_convert.objects
-from asset_convert.objects.manifest import is_current, read_manifest
-from asset_convert.objects.options import ConvertOptions
-from asset_convert.objects.pipeline import convert_object
-from asset_convert.objects.prepared import PreparedObject
 from filelock import FileLock
 
+from icub_grasp_env.converter import (
+    OBJECTS_CODE,
+    ConvertOptions,
+    PreparedObject,
+    convert_object,
+    is_current,
+    read_manifest,
+)
 from icub_grasp_env.objects.procedural import is_procedural, procedural_mesh, procedural_shape
 from icub_grasp_env.objects.proxies import PROXY_NAMES, proxy_mesh, proxy_row
 from icub_grasp_env.paths import cache_dir
@@ -41,7 +44,7 @@ def _code_digest() -> str:
     """sha256 over the sources of the conversion pipeline and the built-in shape generators, so a
     changed pipeline (collision, resting poses) rebuilds cached objects instead of reusing them."""
     digest = hashlib.sha256()
-    for package in (Path(asset_convert.objects.__file__).parent, Path(__file__).parent):
+    for package in (OBJECTS_CODE, Path(__file__).parent):
         for path in sorted(package.rglob("*.py")):
             digest.update(path.read_bytes())
     return digest.hexdigest()

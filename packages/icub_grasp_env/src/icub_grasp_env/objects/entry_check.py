@@ -12,7 +12,7 @@ import reprlib
 from collections.abc import Callable
 from pathlib import Path
 
-from asset_convert.objects.manifest import model_path
+from icub_grasp_env.converter import model_path
 
 SOURCES = ("scan", "mso", "mesh", "proxy", "procedural")  # what asset-convert writes
 QUAT_NORM_TOLERANCE = 1e-3

@@ -14,10 +14,14 @@ import logging
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from asset_convert.errors import AssetConvertError
-from asset_convert.objects.manifest import MANIFEST_NAME, read_manifest
-from asset_convert.objects.ycb_table import YCB_VIDEO, short_name
-
+from icub_grasp_env.converter import (
+    MANIFEST_NAME,
+    YCB_VIDEO,
+    AssetConvertError,
+    default_library,
+    read_manifest,
+    short_name,
+)
 from icub_grasp_env.errors import ObjectLibraryError, UnknownObjectError
 from icub_grasp_env.objects.asset import ObjectAsset
 from icub_grasp_env.objects.builtin import builtin_library, ensure_builtin, is_builtin
@@ -25,7 +29,6 @@ from icub_grasp_env.objects.entry_check import entry_problem
 from icub_grasp_env.objects.file_asset import file_asset
 from icub_grasp_env.objects.procedural import procedural_names
 from icub_grasp_env.objects.proxies import PROXY_NAMES
-from icub_grasp_env.paths import assets_dir
 
 logger = logging.getLogger(__name__)
 _announced: set[str] = set()  # messages already logged (proxy choices, library problems)
@@ -47,7 +50,7 @@ class UserLibrary:
 def user_library() -> UserLibrary:
     """The user's library ($ICUB_GRASP_ASSETS or the data dir), each entry checked; its problems
     are logged once per process as warnings."""
-    library = assets_dir()
+    library = default_library()
     try:
         entries = read_manifest(library)
     except AssetConvertError as exc:
@@ -111,14 +114,14 @@ def resolve(name_or_path: str | Path) -> ObjectAsset:
         raise ObjectLibraryError(found.problems[key])
     if key is not None:
         if key in PROXY_NAMES:
-            _announce(f"{key}: using the converted model in {assets_dir()}", logging.INFO)
+            _announce(f"{key}: using the converted model in {default_library()}", logging.INFO)
         return found.assets[key]
     if is_builtin(short):
         if short in PROXY_NAMES:
             reason = (
-                f"the library's manifest in {assets_dir()} cannot be read"
+                f"the library's manifest in {default_library()} cannot be read"
                 if found.error
-                else f"no converted scan in {assets_dir()}"
+                else f"no converted scan in {default_library()}"
             )
             _announce(
                 f"{short}: {reason}; using the built-in shape proxy (asset-convert ycb <YCB "

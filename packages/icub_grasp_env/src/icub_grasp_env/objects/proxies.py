@@ -6,8 +6,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import trimesh
-from asset_convert.objects.ycb_table import BY_SHORT_NAME, YcbObject
 
+from icub_grasp_env.converter import BY_SHORT_NAME, YcbObject
 from icub_grasp_env.objects import shapes
 
 # short name -> mesh of the paper's dimensions (x footprint, y depth, z height)

@@ -1,7 +1,8 @@
 """The iCub model of the task: converted body, articulated right hand, cache, scene.
 
 Contract (ARCHITECTURE.md "Robot model"): `robot_mjcf_path()`, `robot_spec()`, `scene_spec()`,
-names of docs/task.md section 1, constants in `icub_grasp_env.robot.spec_tables`.
+names of docs/task.md section 1, the robot as the task reads it in
+`icub_grasp_env.robot.description.ICUB`, the tables behind it in `icub_grasp_env.robot.spec_tables`.
 """
 
 from icub_grasp_env.robot.cache import robot_mjcf_path

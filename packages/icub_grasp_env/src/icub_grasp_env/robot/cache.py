@@ -15,26 +15,24 @@ import shutil
 import tempfile
 from pathlib import Path
 
-import asset_convert.urdf
 import filelock
 import mujoco
-from asset_convert.errors import AssetConvertError
 
+from icub_grasp_env.converter import URDF_CODE, AssetConvertError
 from icub_grasp_env.errors import ModelBuildError
 from icub_grasp_env.paths import cache_dir
-from icub_grasp_env.robot import hand, icub, physics, spec_tables
+from icub_grasp_env.robot import description, hand, icub, physics, spec_tables
 
 BUILD_VERSION = 1
 """Bump to force a rebuild for a reason the key does not see."""
 
-_BUILD_MODULES = (hand, icub, physics, spec_tables)
+_BUILD_MODULES = (description, hand, icub, physics, spec_tables)
 
 
 def _code_digest() -> str:
     """sha256 over the source files of the model builder and the URDF converter."""
     digest = hashlib.sha256()
-    converter = Path(asset_convert.urdf.__file__).parent
-    files = [Path(m.__file__) for m in _BUILD_MODULES] + sorted(converter.glob("*.py"))
+    files = [Path(m.__file__) for m in _BUILD_MODULES] + sorted(URDF_CODE.glob("*.py"))
     for path in files:
         digest.update(path.read_bytes())
     return digest.hexdigest()

@@ -17,6 +17,12 @@ Forces. Each motor's tendon force is bounded by MOTOR_TORQUE (model README, "Con
 forces"), so a closed hand squeezes with about a newton per finger, not with the hundreds of
 newtons an unbounded position servo pushes. The thumb's geoms collide with the other fingers
 (THUMB_BIT), so it cannot pass through them.
+
+Default classes. As in the MuJoCo Menagerie models, the shared settings sit in default classes
+(`_add_classes`): `hand` (joints, palm and phalanx contacts, touch sites, motors), under it
+`finger` and `thumb` (their phalanges' contact bits), under each its `_tip` class (fingertip
+friction); `hand_marker` for the non-colliding spheres at joint 0. The elements carry only what
+is their own (names, poses, sizes, ranges, gains).
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from icub_grasp_env.robot.description import ICUB, tip_geom
 from icub_grasp_env.robot.physics import (
     HAND_CONAFFINITY,
     HAND_CONTYPE,
@@ -34,9 +41,7 @@ from icub_grasp_env.robot.physics import (
 from icub_grasp_env.robot.spec_tables import (
     FINGERTIP_CONDIM,
     FINGERTIP_FRICTION,
-    FINGERTIPS,
     HAND_JOINTS,
-    HAND_MOTORS,
     PHALANX_FRICTION,
     HandMotor,
 )
@@ -76,6 +81,9 @@ finger in about a second (with 0.1 and 0.002 a motor had moved 0.49 of its 1.57 
 LOCKED_RANGE = 1e-6
 """MuJoCo needs lower < upper: a locked joint (middle_0) gets the range [0, LOCKED_RANGE]."""
 
+HAND_CLASS, MARKER_CLASS = "hand", "hand_marker"
+"""The hand's root default class and that of the non-colliding spheres (module docstring)."""
+
 _FINGER_FRAME = (0.0, 1.0, 0.0, 0.0)
 """Finger base orientation in the dh frame (pi about x): x along the fingers, z = -palm normal."""
 
@@ -108,7 +116,7 @@ def _compose(
 
 def _coupled_joints() -> set[str]:
     """Joints driven by a tendon over several joints: they get the splitting stiffness."""
-    return {j for m in HAND_MOTORS if len(m.coupling) > 1 for j, _ in m.coupling}
+    return {j for m in ICUB.motors if len(m.coupling) > 1 for j, _ in m.coupling}
 
 
 def _gain(motor: HandMotor) -> float:
@@ -118,42 +126,65 @@ def _gain(motor: HandMotor) -> float:
     return motor.kp + COUPLED_STIFFNESS / sum(c * c for _, c in motor.coupling)
 
 
-def _contact_bits(finger: str) -> tuple[int, int]:
+def _contact_bits(kind: str) -> tuple[int, int]:
     """contype, conaffinity of a phalanx: the thumb's touch the fingers', no finger the others'."""
-    if finger == "thumb":
+    if kind == "thumb":
         return HAND_CONTYPE | THUMB_BIT, HAND_CONAFFINITY
     return HAND_CONTYPE, HAND_CONAFFINITY | THUMB_BIT
 
 
-def _add_phalanx_geom(
-    body: mujoco.MjsBody, finger: str, name: str, length: float, tip: bool
-) -> None:
-    """Capsule along local x from the joint to the next joint (or the fingertip)."""
-    end = length - PHALANX_RADIUS if tip else length
-    contype, conaffinity = _contact_bits(finger)
-    geom = body.add_geom(
-        name=name,
-        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
-        fromto=[0, 0, 0, max(end, 1e-4), 0, 0],
-        size=[PHALANX_RADIUS, 0, 0],
-        friction=[FINGERTIP_FRICTION if tip else PHALANX_FRICTION, 0.005, 0.0001],
-        condim=FINGERTIP_CONDIM if tip else 3,
-        contype=contype,
-        conaffinity=conaffinity,
-        rgba=TIP_RGBA if tip else FINGER_RGBA,
-        density=1000.0,
-        group=2,
-    )
-    set_contact_params(geom)
+def _phalanx_class(spec: mujoco.MjSpec, finger: str, tip: bool) -> mujoco.MjsDefault:
+    """The default class of a phalanx of `finger`: `thumb` or `finger`, `_tip` for the last."""
+    kind = "thumb" if finger == "thumb" else "finger"
+    return spec.find_default(f"{kind}_tip" if tip else kind)
+
+
+def _add_classes(spec: mujoco.MjSpec) -> None:
+    """Add the hand's default classes (module docstring) under the spec's main class."""
+    hand = spec.add_default(HAND_CLASS, spec.default)
+    hand.joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+    hand.joint.damping = [JOINT_DAMPING, 0.0, 0.0]  # a 3-vector, as add_joint(damping=) sets
+    hand.joint.armature = JOINT_ARMATURE
+    hand.geom.friction = [PHALANX_FRICTION, 0.005, 0.0001]
+    hand.geom.contype, hand.geom.conaffinity = HAND_CONTYPE, HAND_CONAFFINITY
+    hand.geom.rgba = list(FINGER_RGBA)
+    hand.geom.group = 2
+    set_contact_params(hand.geom)
+    hand.site.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+    hand.site.group = 4
+    hand.actuator.trntype = mujoco.mjtTrn.mjTRN_TENDON
+    hand.actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    hand.actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    hand.actuator.forcerange = [-MOTOR_TORQUE, MOTOR_TORQUE]
+    for kind in ("finger", "thumb"):
+        phalanx = spec.add_default(kind, hand)
+        phalanx.geom.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+        phalanx.geom.size = [PHALANX_RADIUS, 0, 0]
+        phalanx.geom.contype, phalanx.geom.conaffinity = _contact_bits(kind)
+        tip = spec.add_default(f"{kind}_tip", phalanx)
+        tip.geom.friction = [FINGERTIP_FRICTION, 0.005, 0.0001]
+        tip.geom.condim = FINGERTIP_CONDIM
+        tip.geom.rgba = list(TIP_RGBA)
+    marker = spec.add_default(MARKER_CLASS, spec.default)
+    marker.geom.contype = marker.geom.conaffinity = 0
+    marker.geom.group = 3
 
 
 def _add_finger(
-    parent: mujoco.MjsBody, finger: str, pos, quat, coupled: set[str], angle_unit: float
+    spec: mujoco.MjSpec,
+    parent: mujoco.MjsBody,
+    finger: str,
+    pos,
+    quat,
+    coupled: set[str],
+    angle_unit: float,
 ) -> None:
-    """One finger: 4 nested bodies with hinges about local z, tip geom, touch site.
+    """One finger: 4 nested bodies with hinges about local z, capsule phalanges along local x
+    from each joint to the next (the last to the fingertip), a touch site.
 
     `angle_unit` converts radians to the spec's angle unit (the compiler's degree flag).
     """
+    hand, marker = spec.find_default(HAND_CLASS), spec.find_default(MARKER_CLASS)
     joints = [j for j in HAND_JOINTS if j.finger == finger]
     body = parent
     local_pos, local_quat = np.asarray(pos, float), np.asarray(quat, float)
@@ -161,38 +192,30 @@ def _add_finger(
         body = body.add_body(name=joint.name, pos=local_pos, quat=local_quat, gravcomp=1.0)
         upper = joint.lower + LOCKED_RANGE if joint.locked else joint.upper
         body.add_joint(
+            hand,
             name=joint.name,
-            type=mujoco.mjtJoint.mjJNT_HINGE,
-            axis=[0, 0, 1],
             range=[joint.lower * angle_unit, upper * angle_unit],
-            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
             stiffness=COUPLED_STIFFNESS if joint.name in coupled else 0.0,
-            damping=JOINT_DAMPING,
-            armature=JOINT_ARMATURE,
         )
         tip = k == len(joints) - 1
         if k > 0:  # joint 0 sits inside the palm (abduction / opposition axis)
-            geom_name = f"{finger}_tip_collision" if tip else f"{joint.name}_collision"
-            _add_phalanx_geom(body, finger, geom_name, joint.offset, tip)
-        else:
+            end = joint.offset - PHALANX_RADIUS if tip else joint.offset
             body.add_geom(
-                type=mujoco.mjtGeom.mjGEOM_SPHERE,
-                size=[0.004, 0, 0],
-                contype=0,
-                conaffinity=0,
-                group=3,
-                density=1000.0,
+                _phalanx_class(spec, finger, tip),
+                name=tip_geom(finger) if tip else f"{joint.name}_collision",
+                fromto=[0, 0, 0, max(end, 1e-4), 0, 0],
             )
+        else:
+            body.add_geom(marker, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.004, 0, 0])
         local_pos = np.array([joint.offset, 0.0, 0.0])
         local_quat = np.asarray(_FLEXION_TURN) if k == 0 else np.array([1.0, 0, 0, 0])
     half = (joints[-1].offset - PHALANX_RADIUS) / 2
     body.add_site(
+        hand,
         name=f"{finger}_touch",
-        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
         pos=[half, 0, 0],
         quat=[np.sqrt(0.5), 0, np.sqrt(0.5), 0],  # capsule axis z -> x
         size=[PHALANX_RADIUS + TOUCH_MARGIN, half, 0],
-        group=4,
     )
 
 
@@ -208,48 +231,40 @@ def _set_palm_inertia(palm: mujoco.MjsBody, box_pos: np.ndarray, box_quat: np.nd
 
 
 def add_hand(spec: mujoco.MjSpec, palm: mujoco.MjsBody, dh_pos, dh_quat) -> None:
-    """Add palm geometry, 5 fingers, 9 coupled motors and 5 touch sensors to body `palm`.
+    """Add the hand's default classes, palm geometry, the fingers, the coupled motors and the
+    fingertips' touch sensors (of the robot description) to body `palm`.
 
-    `dh_pos`, `dh_quat` give the pose of the `r_hand_dh_frame` in `palm`'s frame.
+    `dh_pos`, `dh_quat` give the pose of the end-effector frame in `palm`'s frame.
     """
+    _add_classes(spec)
+    hand = spec.find_default(HAND_CLASS)
     pos, quat = _compose(dh_pos, dh_quat, PALM_BOX_POS, (1, 0, 0, 0))
     _set_palm_inertia(palm, pos, quat)
-    geom = palm.add_geom(
+    palm.add_geom(
+        hand,
         name=f"{palm.name}_collision_0",
         type=mujoco.mjtGeom.mjGEOM_BOX,
         pos=pos,
         quat=quat,
         size=list(PALM_BOX_HALF),
-        friction=[PHALANX_FRICTION, 0.005, 0.0001],
-        contype=HAND_CONTYPE,
-        conaffinity=HAND_CONAFFINITY,
-        rgba=FINGER_RGBA,
-        group=2,
         mass=0.0,
     )
-    set_contact_params(geom)
     coupled = _coupled_joints()
     angle_unit = np.degrees(1.0) if spec.compiler.degree else 1.0
-    for finger in FINGERTIPS:
+    for finger in ICUB.fingertips:
         base_pos, base_quat = FINGER_BASES[finger]
         pos, quat = _compose(dh_pos, dh_quat, base_pos, base_quat)
-        _add_finger(palm, finger, pos, quat, coupled, angle_unit)
-    for motor in HAND_MOTORS:
+        _add_finger(spec, palm, finger, pos, quat, coupled, angle_unit)
+    for motor in ICUB.motors:
         tendon = spec.add_tendon(name=motor.name)
         for joint, coef in motor.coupling:
             tendon.wrap_joint(joint, coef)
         act = spec.add_actuator(
-            name=motor.name,
-            trntype=mujoco.mjtTrn.mjTRN_TENDON,
-            target=motor.name,
-            ctrlrange=[motor.lower, motor.upper],
-            ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE,
+            hand, name=motor.name, target=motor.name, ctrlrange=[motor.lower, motor.upper]
         )
         act.set_to_position(kp=motor.kp)
         act.gainprm[0] = _gain(motor)
-        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.forcerange = [-MOTOR_TORQUE, MOTOR_TORQUE]
-    for finger in FINGERTIPS:
+    for finger in ICUB.fingertips:
         spec.add_sensor(
             name=f"{finger}_touch",
             type=mujoco.mjtSensor.mjSENS_TOUCH,
@@ -264,8 +279,8 @@ def hand_spec() -> mujoco.MjSpec:
     spec.modelname = "icub_right_hand"
     spec.compiler.degree = False
     apply_physics_options(spec)
-    palm = spec.worldbody.add_body(name="r_hand", pos=[0, 0, 0.2])
-    palm.add_site(name="r_hand_dh_frame")  # add_hand gives the palm its mass and inertia
+    palm = spec.worldbody.add_body(name=ICUB.hand_link, pos=[0, 0, 0.2])
+    palm.add_site(name=ICUB.end_effector)  # add_hand gives the palm its mass and inertia
     add_hand(spec, palm, (0, 0, 0), (1, 0, 0, 0))
     spec.worldbody.add_light(pos=[0, 0, 1.5], dir=[0, 0, -1])
     return spec

@@ -13,8 +13,9 @@ from pathlib import Path
 import icub_models
 import mujoco
 import numpy as np
-from asset_convert.urdf import convert_urdf
 
+from icub_grasp_env.converter import convert_urdf
+from icub_grasp_env.robot.description import ICUB
 from icub_grasp_env.robot.hand import MOTOR_TORQUE, PALM_MASS, add_hand
 from icub_grasp_env.robot.physics import (
     CONTACT_SOLIMP,
@@ -27,7 +28,6 @@ from icub_grasp_env.robot.physics import (
     set_contact_params,
 )
 from icub_grasp_env.robot.spec_tables import (
-    ARM_JOINTS,
     ARM_TORQUE_LIMITS,
     BODY_JOINT_KP,
     HEAD_CAMERA_FOVY,
@@ -41,9 +41,6 @@ DROPPED_JOINTS: tuple[str, ...] = ("r_hip_pitch", "l_hip_pitch", "l_shoulder_pit
 
 FACE_BUDGET = 30_000
 """Total visual mesh faces after decimation (the source body has ~110k without legs/left arm)."""
-
-HAND_LINK = "r_hand"
-END_EFFECTOR = "r_hand_dh_frame"
 
 HEAD_CAMERA_POS = (-0.10, 0.0, 0.335)
 """Head camera in the root frame at zero neck angles: between the eyes, in front of the face."""
@@ -89,7 +86,7 @@ def _strip_body_geometry(spec: mujoco.MjSpec) -> None:
     hand_meshes = set()
     for geom in list(spec.geoms):
         is_collision = geom.classname.name == "collision"
-        on_hand = geom.parent.name == HAND_LINK
+        on_hand = geom.parent.name == ICUB.hand_link
         if on_hand:
             hand_meshes.add(geom.meshname)
         if is_collision or on_hand:
@@ -149,7 +146,7 @@ def _add_collision_capsules(spec: mujoco.MjSpec, model: mujoco.MjModel) -> None:
 def _add_body_actuators(spec: mujoco.MjSpec) -> None:
     """Critically damped position servos on torso, right arm and neck, ctrlrange = joint range,
     the torso and arm ones bounded by ARM_TORQUE_LIMITS."""
-    for name in ARM_JOINTS + NECK_JOINTS:
+    for name in ICUB.arm_joints + NECK_JOINTS:
         joint = spec.joint(name)
         kp = BODY_JOINT_KP[name]
         joint.armature = kp * ARMATURE_PER_KP
@@ -178,7 +175,7 @@ def _add_head_camera(spec: mujoco.MjSpec, head_pose_in_root: np.ndarray) -> None
     pos = head_pose_in_root[:3, :3].T @ (np.asarray(HEAD_CAMERA_POS) - head_pose_in_root[:3, 3])
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, rot.ravel())
-    spec.body("head").add_camera(name="head_camera", pos=pos, quat=quat, fovy=HEAD_CAMERA_FOVY)
+    spec.body("head").add_camera(name=ICUB.head_camera, pos=pos, quat=quat, fovy=HEAD_CAMERA_FOVY)
 
 
 def _root_pose(model: mujoco.MjModel, body: str) -> np.ndarray:
@@ -201,8 +198,8 @@ def finish_robot(spec: mujoco.MjSpec) -> mujoco.MjSpec:
         body.gravcomp = 1.0  # the real robot's controllers compensate gravity
     _strip_body_geometry(spec)
     _add_collision_capsules(spec, spec.compile())
-    site = spec.site(END_EFFECTOR)
-    add_hand(spec, spec.body(HAND_LINK), np.array(site.pos), np.array(site.quat))
+    site = spec.site(ICUB.end_effector)
+    add_hand(spec, spec.body(ICUB.hand_link), np.array(site.pos), np.array(site.quat))
     _add_body_actuators(spec)
     _add_head_camera(spec, _root_pose(spec.compile(), "head"))
     apply_physics_options(spec)
@@ -222,7 +219,10 @@ MjSpec by `icub_grasp_env.robot.icub.finish_robot`:
 3. Articulated right hand attached to `r_hand` at `r_hand_dh_frame`: palm box (the body's
    inertia: {palm_mass} kg as that box), 20 hinges, capsule phalanges, fingertip geoms
    (friction 3.5, condim 4), touch sensors, 9 tendon-coupled position motors with their force
-   bounded at {motor_torque:g} N m; the thumb collides with the other fingers.
+   bounded at {motor_torque:g} N m; the thumb collides with the other fingers. The hand's shared
+   settings sit in default classes, as in the MuJoCo Menagerie models: `hand` (joints, palm,
+   touch sites, motors), `finger` and `thumb` (phalanx contact bits) with their `finger_tip` and
+   `thumb_tip` (fingertip friction), `hand_marker` (the non-colliding spheres at joint 0).
 4. Position actuators on {n_act} torso/arm/neck joints (kp 100..990, critically damped,
    ctrlrange = joint range, armature = kp x {armature:g}); torso and arm forces bounded
    (2 to 10 N m, `ARM_TORQUE_LIMITS`).
@@ -262,7 +262,7 @@ def build_robot(out_dir: Path) -> Path:
         quantile=CAPSULE_QUANTILE,
         palm_mass=PALM_MASS,
         motor_torque=MOTOR_TORQUE,
-        n_act=len(ARM_JOINTS + NECK_JOINTS),
+        n_act=len(ICUB.arm_joints + NECK_JOINTS),
         armature=ARMATURE_PER_KP,
         fovy=HEAD_CAMERA_FOVY,
         eye_tilt=EYE_TILT_DEG,

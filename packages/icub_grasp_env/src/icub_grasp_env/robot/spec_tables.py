@@ -31,15 +31,21 @@ class HandJoint:
         return self.lower == self.upper
 
 
+MOTOR_ACTION_STEP = 0.2
+"""Increment (rad) of a hand motor's target per unit of action (docs/task.md section 4)."""
+
+
 @dataclass(frozen=True)
 class HandMotor:
-    """One of the 9 hand motors: a position actuator on a tendon sum_i coef_i * q_i."""
+    """One of the 9 hand motors: a position actuator on a tendon sum_i coef_i * q_i, its target
+    moved by `action_step` per unit of action."""
 
     name: str
     lower: float
     upper: float
     coupling: tuple[tuple[str, float], ...]
     kp: float
+    action_step: float = MOTOR_ACTION_STEP
 
 
 _FLEX = (0.0, 1.5708)
@@ -77,9 +83,10 @@ HAND_MOTORS: tuple[HandMotor, ...] = (
     HandMotor("r_index_distal", 0.0, 2.966, (("index_2", 1.0), ("index_3", 1.0)), 20.0),
     HandMotor("r_middle_proximal", 0.0, 1.5708, (("middle_1", 1.0),), 20.0),
     HandMotor("r_middle_distal", 0.0, 2.966, (("middle_2", 1.0), ("middle_3", 1.0)), 20.0),
-    HandMotor("r_pinky", 0.0, 4.36, _PINKY, 25.0),
+    HandMotor("r_pinky", 0.0, 4.36, _PINKY, 25.0, action_step=0.4),  # ring + little: twice
 )
-"""The 9 hand motors with ctrl ranges (rad) and couplings, docs/task.md section 1."""
+"""The 9 hand motors with ctrl ranges (rad), couplings and action steps, docs/task.md sections 1
+and 4."""
 
 TORSO_JOINTS: tuple[str, ...] = ("torso_pitch", "torso_roll", "torso_yaw")
 RIGHT_ARM_JOINTS: tuple[str, ...] = (

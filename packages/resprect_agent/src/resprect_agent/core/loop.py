@@ -22,7 +22,13 @@ class Trainer:
     """Steps one env with the agent, stores transitions, runs SAC updates every ``train_freq``."""
 
     def __init__(
-        self, agent: SAC, env: gym.Env, buffer: ReplayBuffer, flatten: ObsFlattener, config: Config
+        self,
+        agent: SAC,
+        env: gym.Env,
+        buffer: ReplayBuffer,
+        flatten: ObsFlattener,
+        config: Config,
+        critic_burn_in: int = 0,
     ) -> None:
         self.agent, self.env, self.buffer, self.flatten, self.config = (
             agent,
@@ -31,6 +37,7 @@ class Trainer:
             flatten,
             config,
         )
+        self.critic_burn_in = critic_burn_in  # env steps of critic-only updates at the start
         self.step = 0
         self.episodes = 0
         self.successes: deque[float] = deque(maxlen=config.train_success_window)
@@ -72,7 +79,7 @@ class Trainer:
 
     def _train(self, gradient_steps: int) -> dict[str, Any]:
         """SAC updates, or during ``critic_burn_in`` critic updates alone (the actor fixed)."""
-        if self.step > self.config.critic_burn_in:
+        if self.step > self.critic_burn_in:
             return self.agent.train(self.buffer, gradient_steps)
         batch_size = self.config.batch_size
         for _ in range(gradient_steps):

@@ -77,7 +77,7 @@ class CriticInputs:
         obs_index: torch.Tensor | None = None,
         base_index: torch.Tensor | None = None,
     ) -> None:
-        self.low, self.high = act_low, act_high
+        self.low, self.high = act_low, act_high  # bounds of the total action (its clip)
         self.obs_index = obs_index  # entries of the observation the critics see (None: all)
         self.base_index = base_index  # entries holding the base action (None: no total action)
 
@@ -119,13 +119,17 @@ class SAC:
         device: torch.device,
         critic_obs_index: np.ndarray | None = None,
         base_index: np.ndarray | None = None,
+        total_bounds: tuple[np.ndarray, np.ndarray] | None = None,
+        residual: bool = False,
     ) -> None:
         self.config, self.device = config, device
-        low = torch.as_tensor(act_low, dtype=torch.float32, device=device)
-        high = torch.as_tensor(act_high, dtype=torch.float32, device=device)
+        self.residual = residual  # a residual actor: ``residual_penalty`` holds it near zero
+        as_tensor = lambda a: torch.as_tensor(a, dtype=torch.float32, device=device)  # noqa: E731
+        low, high = as_tensor(act_low), as_tensor(act_high)
+        total_low, total_high = map(as_tensor, total_bounds) if total_bounds else (low, high)
         as_index = lambda a: None if a is None else torch.as_tensor(a, device=device)  # noqa: E731
         self.critic_inputs = CriticInputs(
-            low, high, as_index(critic_obs_index), as_index(base_index)
+            total_low, total_high, as_index(critic_obs_index), as_index(base_index)
         )
         act_dim = low.numel()
         hidden = tuple(config.hidden_sizes)
@@ -142,16 +146,17 @@ class SAC:
         self.target_entropy = (
             float(-act_dim) if config.target_entropy is None else float(config.target_entropy)
         )
-        self.actor_optimizer = self._adam(self.actor.parameters())
+        self.actor_optimizer = self._adam(self.actor.parameters(), config.actor_learning_rate)
         self.critic_optimizer = self._adam(self.critic.parameters())
         self.alpha_optimizer = self._adam([self.log_alpha])
         self.updates = 0
 
-    def _adam(self, params) -> torch.optim.Adam:
-        """Adam at the config's learning rate, fused when asked."""
+    def _adam(self, params, lr: float | None = None) -> torch.optim.Adam:
+        """Adam at ``lr`` (default: the config's learning rate), fused when asked."""
+        lr = self.config.learning_rate if lr is None else lr
         if self.config.fused_adam:
-            return FusedAdam(params, lr=self.config.learning_rate)
-        return torch.optim.Adam(params, lr=self.config.learning_rate)
+            return FusedAdam(params, lr=lr)
+        return torch.optim.Adam(params, lr=lr)
 
     def _dtype(self) -> torch.dtype:
         """The networks' compute dtype: bfloat16 when the config asks for it."""
@@ -239,9 +244,9 @@ class SAC:
         the actor's deterministic action (TD3+BC's loss and scale, Fujimoto & Gu 2021: cloning
         the mean leaves the policy's spread to the entropy term); with ``bc_q_filter`` only over
         the rows whose demonstration action the critics (before this step) value above the
-        actor's (the Q filter of Nair et al. 2018). With ``residual_penalty`` also
-        ``residual_penalty * mean|Q| * mean(mu^2)`` over every row: for the residual methods mu
-        is the residual, kept near zero (the base) where the critics give no reason to move.
+        actor's (the Q filter of Nair et al. 2018). For a residual actor also
+        ``residual_penalty * mean|Q| * mean(mu^2)`` over every row, mu being the residual: kept
+        near zero (the base) where the critics give no reason to move.
         """
         loss, grad, k = q_pi.new_zeros(()), None, batch.demos
         if self.config.bc_weight and k:
@@ -252,7 +257,7 @@ class SAC:
             grad = torch.zeros_like(deterministic)
             grad[:k] = 2.0 * weight * error
             loss = weight * error.square().sum()
-        if self.config.residual_penalty:
+        if self.residual and self.config.residual_penalty:
             weight = self.config.residual_penalty * q_pi.abs().mean() / deterministic.numel()
             grad = 2.0 * weight * deterministic + (0.0 if grad is None else grad)
             loss = loss + weight * deterministic.square().sum()

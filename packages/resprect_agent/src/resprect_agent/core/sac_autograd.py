@@ -87,6 +87,6 @@ def _behaviour_cloning(
         if config.bc_q_filter:
             error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
         loss = config.bc_weight * q_pi.abs().mean() * error.square().mean()
-    if config.residual_penalty:
+    if agent.residual and config.residual_penalty:
         loss = loss + config.residual_penalty * q_pi.abs().mean() * deterministic.square().mean()
     return loss

@@ -7,6 +7,7 @@ from resprect_agent.methods.base import Context, Method
 from resprect_agent.methods.demonstrations import DemonstrationsMethod
 from resprect_agent.methods.finetune import FinetuneMethod
 from resprect_agent.methods.gpayn import GPAYNMethod
+from resprect_agent.methods.ppo import PPOMethod
 from resprect_agent.methods.pretrained import PretrainedMethod
 from resprect_agent.methods.reptile import ReptileMethod
 from resprect_agent.methods.residual import ResidualMethod
@@ -22,6 +23,7 @@ METHODS: dict[str, type[Method]] = {
         ResprectMethod,
         FinetuneMethod,
         ReptileMethod,
+        PPOMethod,
         PretrainedMethod,
         DemonstrationsMethod,
     )

@@ -55,6 +55,9 @@ class Method:
     needs_base: ClassVar[bool] = False
     trains: ClassVar[bool] = True
 
+    def check_installed(self) -> None:
+        """Raise a one-line error when a package the method needs is missing (an extra)."""
+
     def wrap_env(self, env: gym.Env, ctx: Context) -> gym.Env:
         """The env the agent acts in."""
         return env

@@ -8,7 +8,7 @@ import gymnasium as gym
 
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.sac import SAC
-from resprect_agent.methods.base import Context, Method
+from resprect_agent.methods.base import Context, Method, new_agent
 from resprect_agent.methods.base_policy import base_policy_for
 from resprect_agent.methods.residual_wrapper import ResidualActionWrapper
 
@@ -19,10 +19,15 @@ class ResidualMethod(Method):
     name = "residual"
     needs_base = True
 
+    def make_agent(self, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> SAC:
+        """A random residual actor; critics on (state with the base action, residual)."""
+        return new_agent(flatten, env, ctx, residual=True)
+
     def wrap_env(self, env: gym.Env, ctx: Context) -> gym.Env:
         """Wrap so observations carry the frozen base action and actions are residuals."""
         assert ctx.base is not None
-        return ResidualActionWrapper(env, base_policy_for(env, ctx.base, ctx.device))
+        base = base_policy_for(env, ctx.base, ctx.device)
+        return ResidualActionWrapper(env, base, ctx.config.residual_scale)
 
     def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
         """With ``residual_init_std`` the residual starts at mean 0 with that std everywhere:

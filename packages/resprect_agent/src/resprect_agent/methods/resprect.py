@@ -29,6 +29,8 @@ class ResprectMethod(ResidualMethod):
             ctx,
             critic_obs_index=flatten.indices_without(BASE_KEY),
             base_index=np.arange(base.start, base.stop),
+            total_bounds=(env.total_space.low, env.total_space.high),
+            residual=True,
         )
 
     def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:

@@ -1,11 +1,14 @@
-"""The library's `manifest.json`: read it, and commit an object folder + entry under a file lock."""
+"""The object library: where it lives (`default_library`) and its `manifest.json` (read it, and
+commit an object folder + entry under a file lock). The env reads the library through these."""
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
 from pathlib import Path
 
+import platformdirs
 from filelock import FileLock
 
 from asset_convert.atomic import replace_folder, write_text
@@ -14,6 +17,16 @@ from asset_convert.errors import AssetConvertError
 MANIFEST_NAME = "manifest.json"
 LOCK_NAME = ".manifest.lock"
 FORMAT_VERSION = 1
+LIBRARY_ENV = "ICUB_GRASP_ASSETS"
+APP_NAME = "icub_grasp"  # the platformdirs application the library's default folder belongs to
+
+
+def default_library() -> Path:
+    """The user's object library: `$ICUB_GRASP_ASSETS`, else `<user data dir>/objects`."""
+    root = os.environ.get(LIBRARY_ENV)
+    if root:
+        return Path(root).expanduser()
+    return Path(platformdirs.user_data_dir(APP_NAME)) / "objects"
 
 
 def read_manifest(library: Path) -> dict[str, dict]:

@@ -9,6 +9,7 @@ from pathlib import Path
 from asset_convert.errors import AssetConvertError
 from asset_convert.objects.batch import Outcome
 from asset_convert.objects.decompose import CollisionOptions
+from asset_convert.objects.manifest import default_library
 from asset_convert.objects.options import ConvertOptions
 
 DEFAULTS = ConvertOptions()
@@ -85,12 +86,10 @@ def scale_from(args: argparse.Namespace) -> float | None:
 
 
 def library_from(args: argparse.Namespace) -> Path:
-    """The library folder: --out, else the env's default (which reads $ICUB_GRASP_ASSETS)."""
+    """The library folder: --out, else the default (`$ICUB_GRASP_ASSETS`, else the data dir)."""
     if args.out is not None:
         return args.out.expanduser()
-    from icub_grasp_env.paths import assets_dir
-
-    return assets_dir()
+    return default_library()
 
 
 def report(outcomes: list[Outcome], library: Path) -> int:
