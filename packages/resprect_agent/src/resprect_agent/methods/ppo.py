@@ -109,6 +109,12 @@ class RunnerLog:
     def process_env_step(self, *step: Any) -> None:
         """Episode statistics come from ``RslVecEnv.recent`` instead."""
 
+    def stop_logging_writer(self) -> None:
+        """Nothing to close (rsl-rl-lib 5.5.2 calls it after every ``learn``)."""
+
+    def abort_logging_writer(self) -> None:
+        """Nothing to close (5.5.2, when ``learn`` raises)."""
+
     def log(self, *, loss_dict: dict, learning_rate: float, action_std: torch.Tensor, **_) -> None:
         """Keep what the update reported."""
         self.losses = {
