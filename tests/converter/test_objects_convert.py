@@ -12,6 +12,9 @@ import pytest
 import trimesh
 from asset_convert.cli import main as asset_convert
 from asset_convert.objects.manifest import read_manifest
+from asset_convert.objects.options import ConvertOptions
+from asset_convert.objects.pipeline import convert_object
+from asset_convert.objects.prepared import PreparedObject
 from PIL import Image
 
 
@@ -37,6 +40,18 @@ def test_mesh_conversion_writes_library_entry(tmp_path: Path) -> None:
     assert sorted(entry["dimensions"]) == pytest.approx([0.04, 0.06, 0.1])
     assert entry["collision_volume"] == pytest.approx(0.06 * 0.04 * 0.1, rel=1e-3)
     assert len(entry["resting_poses"]) == 6  # a box rests on each of its faces
+
+
+@pytest.mark.parametrize(("up", "height"), [("z", 0.03), ("y", 0.06), ("x", 0.1)])
+def test_the_graspable_configuration_is_the_first_resting_pose(
+    up: str, height: float, tmp_path: Path
+) -> None:
+    """The axis `graspable_up` stands vertical in the first resting pose (z: as modelled)."""
+    slab = trimesh.creation.box((0.1, 0.06, 0.03))
+    prepared = PreparedObject("slab", "slab", "mesh", slab, mass=0.2, graspable_up=up)
+    entry = convert_object(prepared, ConvertOptions(), tmp_path, source_hash="slab")
+    assert entry["resting_poses"][0]["height"] == pytest.approx(height / 2, abs=0.002)
+    assert len(entry["resting_poses"]) == 6  # the others are kept
 
 
 def test_density_sets_unknown_mass(tmp_path: Path) -> None:

@@ -1,14 +1,18 @@
-"""The reset's grasp fallbacks: the next candidate when the arm cannot reach one, and the rate
-at which one placement gives an episode start."""
+"""The reset's grasp fallbacks: the next candidate when the arm cannot reach one, the rate at
+which one placement gives an episode start, and the flat objects standing in the camera's view."""
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 from icub_grasp_env.envs import ICubGraspEnv
+from icub_grasp_env.envs.camera import HeadCamera
 from icub_grasp_env.envs.grasp_planners import SuperquadricPlanner
 from icub_grasp_env.errors import PlanningError
+from icub_grasp_env.objects import resolve
 from icub_grasp_env.planning import GraspPose
+from icub_grasp_env.robot.spec_tables import TABLE_TOP_Z
 
 OBJ = "tomato_soup_can"
 OUT_OF_REACH = np.array([0.0, 0.0, 1.5])  # m above a planned grasp: beyond the arm
@@ -65,7 +69,8 @@ SINGLE_PLACEMENT_RATE = {"mustard_bottle": (20, 0.95), "power_drill": (40, 0.75)
 """Seeds and the share of them that one placement must start. The drill's best grasps are the
 hardest for the arm: one placement started 69 of seeds 0-79 before the grasp-physics changes
 (their gaze turns the planner's view onto the object, their eyes look 30 degrees lower) and 32
-of seeds 0-39 after (the env tries up to 10 placements by default)."""
+of seeds 0-39 after, lying; 40 of 40 standing on its battery base (the env tries up to 10
+placements by default)."""
 
 
 @pytest.mark.parametrize("obj", sorted(SINGLE_PLACEMENT_RATE))
@@ -82,3 +87,25 @@ def test_one_placement_gives_an_episode_start_for_most_seeds(obj):
     env.close()
     print(f"{obj}: {seeds - len(failures)}/{seeds} single-placement resets succeed")
     assert seeds - len(failures) >= rate * seeds, failures
+
+
+@pytest.mark.parametrize("obj", ["pudding_box", "power_drill"])
+def test_a_flat_object_starts_standing_in_the_head_cameras_view(obj):
+    # its graspable configuration (the first resting pose) survives the settling and the arm's
+    # move to the pregrasp pose, and the head camera sees it
+    env = ICubGraspEnv(obj=obj)
+    asset, ids = resolve(obj), env.scene.ids
+    up = np.zeros(9)
+    mujoco.mju_quat2Mat(up, asset.resting_poses[0])
+    camera = HeadCamera(env.model, ids.head_camera, None)
+    geoms = np.flatnonzero(env.model.geom_bodyid == ids.object_body)
+    for seed in range(3):
+        env.reset(seed=seed)
+        height = env.data.xipos[ids.object_body][2] - TABLE_TOP_Z
+        assert height == pytest.approx(asset.resting_heights[0], abs=0.003)
+        # the object-frame axis that stood vertical in the resting pose still does
+        standing = env.data.xmat[ids.object_body].reshape(3, 3) @ up.reshape(3, 3)[2]
+        assert standing[2] > np.cos(np.deg2rad(3.0))
+        assert len(camera.object_points(env.data, geoms)) > 200
+    camera.close()
+    env.close()

@@ -141,6 +141,62 @@ def test_procedural_passes_physical_checks(name: str) -> None:
     check_object(asset, mesh.volume, shape.mass, expected)
 
 
+STANDING = {"pudding_box": (0.090, 0.45), "power_drill": (0.187, 0.53)}
+"""Height (m) of the two flat paper objects in their graspable configuration, the first resting
+pose (the pudding box on a long narrow face, the drill on its battery base: docs/task.md), and
+the least height of the centre of mass as a share of it (the drill's battery end down, its centre
+of mass is nearer the barrel: 0.57; on its barrel 0.43)."""
+
+
+def _height_range(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[float, float]:
+    """Lowest and highest z of the object's collision mesh vertices."""
+    z = []
+    for g in np.flatnonzero((model.geom_contype != 0) & (model.geom_bodyid != 0)):
+        mesh = model.geom_dataid[g]
+        start = model.mesh_vertadr[mesh]
+        vertices = model.mesh_vert[start : start + model.mesh_vertnum[mesh]]
+        z.append(data.geom_xpos[g][2] + vertices @ data.geom_xmat[g].reshape(3, 3)[2])
+    z = np.concatenate(z)
+    return float(z.min()), float(z.max())
+
+
+def check_standing(asset: ObjectAsset, height: float, centre_share: float) -> None:
+    """Put down in its first resting pose with nothing else touching it, the object stands
+    `height` tall, its centre of mass where recorded and at least `centre_share` of the height
+    up, and stays put over 2 s."""
+    model = table_scene(asset)
+    body = model.body("obj-object").id
+    data = mujoco.MjData(model)
+    data.qpos[:7] = [0, 0, TABLE_TOP + asset.resting_heights[0] + 0.002, *asset.resting_poses[0]]
+    mujoco.mj_step(model, data, round(SETTLE_S / TIMESTEP))
+    low, high = _height_range(model, data)
+    assert low == pytest.approx(TABLE_TOP, abs=0.001)
+    assert high - low == pytest.approx(height, rel=0.05), f"{asset.name} stands {high - low:.3f} m"
+    centre = data.xpos[body][2] - TABLE_TOP
+    assert centre == pytest.approx(asset.resting_heights[0], abs=0.002)
+    assert centre > centre_share * height, f"{asset.name} stands on the wrong end"
+    pos0, quat0 = data.xpos[body].copy(), data.xquat[body].copy()
+    mujoco.mj_step(model, data, round(HOLD_S / TIMESTEP))
+    assert np.linalg.norm(data.xpos[body] - pos0) < 0.001
+    assert rotation_deg(quat0, data.xquat[body]) < 1.0
+
+
+@pytest.mark.parametrize("name", sorted(STANDING))
+def test_flat_proxy_first_stands_in_its_graspable_configuration(name: str) -> None:
+    check_standing(resolve(name), *STANDING[name])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(STANDING))
+def test_flat_scan_first_stands_in_its_graspable_configuration(
+    name: str, scan_library: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("ICUB_GRASP_ASSETS", str(scan_library))
+    asset = resolve(name)
+    assert asset.source == "scan"
+    check_standing(asset, *STANDING[name])
+
+
 def test_power_drill_proxy_is_decomposed() -> None:
     """The drill proxy is non-convex, so CoACD splits it into several convex parts."""
     asset = resolve("power_drill")

@@ -72,23 +72,8 @@ def test_the_centre_is_the_segmented_clouds_and_the_grasp_faces_it(vgn_weights):
     env.close()
 
 
-UNGRASPABLE = {
-    "pudding_box": "both faces of the lying pudding box (11.3 x 9.0 cm) are wider than VGN's 8 cm "
-    "gripper and its 3.9 cm height is too low for a jaw beside the table: VGN finds no grasp "
-    "on it above quality 0.3 (0 of 20 resets)"
-}
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "obj",
-    [
-        pytest.param(name, marks=pytest.mark.xfail(strict=True, reason=UNGRASPABLE[name]))
-        if name in UNGRASPABLE
-        else name
-        for name in PROXY_NAMES
-    ],
-)
+@pytest.mark.parametrize("obj", PROXY_NAMES)  # the pudding box standing (lying: 0 of 20)
 def test_vgn_gives_a_reachable_grasp_in_most_single_placements(obj, vgn_weights):
     env = ICubGraspEnv(obj=obj, grasp_planner="vgn", vgn_weights=vgn_weights, max_reset_attempts=1)
     started = 0

@@ -105,8 +105,10 @@ class ICubGraspEnv(gym.Env):
 
     ## Starting State
 
-    The object in its first resting pose (standing as modelled; `resting_pose="any"`: one of its
-    stable resting poses, uniformly), yaw uniform in [0, 2 pi), x and y uniform in
+    The object in its first resting pose, the paper's "graspable configuration" (standing as
+    modelled; the flat pudding box on a long narrow face, the drill on its battery base, where the
+    hand can close around them; `resting_pose="any"`: one of its stable resting poses,
+    uniformly), yaw uniform in [0, 2 pi), x and y uniform in
     `object_x_range`, `object_y_range`, settled; the hand open (thumb opposed) 5 cm before the
     planned grasp pose. Placements without a grasp or an IK solution are redrawn, at most
     `max_reset_attempts` times, then `PlanningError`.
@@ -147,8 +149,8 @@ class ICubGraspEnv(gym.Env):
     hand poses (palm towards the object, thumb opposing the fingers across the jaw); the same IK
     and pregrasp steps follow (`envs/vgn_planner.py` documents each choice). A missing or wrong
     weights file is a one-line `WeightsFileError` (an `InvalidArgumentError`) at construction.
-    VGN finds no grasp on the lying pudding box (both its faces are wider than VGN's 8 cm
-    gripper), so its resets end in `PlanningError`.
+    VGN finds no grasp on the lying pudding box (`resting_pose="any"`: both its faces are wider
+    than VGN's 8 cm gripper), so such resets end in `PlanningError`.
 
     ## Physics
 
@@ -157,8 +159,8 @@ class ICubGraspEnv(gym.Env):
     the elliptic friction cone with stiff contact parameters keeps fingertips within about 1 mm of
     the surface (the authors' pyramidal cone let them sink 9-12 mm); each hand motor's force is
     bounded (0.05 N m, about 0.8 N at a fingertip) and the arm servos' too, so the hand's
-    full-close squeeze stays under 50 N on the paper objects (the arm pushing the thumb onto the
-    flat pudding box can add to it) (a scripted grasp pressed with 120-200 N before) while a good
+    full-close squeeze stays under 50 N on the paper objects (the arm pushing the thumb onto a
+    flat object can add to it) (a scripted grasp pressed with 120-200 N before) while a good
     grasp still lifts the 1.13 kg bleach bottle; the torso, upper arm, forearm and wrist collide
     with the table and the object, and the thumb with the fingers. The head keeps the object's
     estimated centre at the image centre: aimed at reset and re-aimed every step, so the torso's

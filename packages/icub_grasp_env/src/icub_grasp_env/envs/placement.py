@@ -10,8 +10,9 @@ import numpy as np
 
 CLEARANCE = 0.002  # m between the table and the object's lowest point when it is put down
 RESTING_POSE_MODES = ("first", "any")
-"""`first`: the library's first resting pose (the object standing as modelled, where that is
-stable), as the paper's objects stand; `any`: a uniform draw over the stable resting poses."""
+"""`first`: the library's first resting pose, the paper's "graspable configuration" (the object
+standing as modelled where that is stable; the flat pudding box on a long narrow face, the drill on
+its battery base: `graspable_up` of the YCB table); `any`: a uniform draw over the stable poses."""
 
 
 def yaw_quat(yaw: float) -> np.ndarray:

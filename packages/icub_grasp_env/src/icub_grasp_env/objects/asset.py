@@ -16,8 +16,9 @@ class ObjectAsset:
     mjcf_path: Path
     mass: float  # kg
     size: np.ndarray  # (3,) m, extents in the object frame (x footprint, y depth, z height)
-    # wxyz body orientations resting on a table: as modelled (z up) first where stable, then by
-    # likelihood; the body origin is the centre of mass
+    # wxyz body orientations resting on a table: the graspable configuration first where stable
+    # (as modelled, z up, or the YCB table's `graspable_up`), then by likelihood; the body origin
+    # is the centre of mass
     resting_poses: list[np.ndarray]
     source: str  # "scan", "proxy", "procedural", "mso", "mesh", "file"
     object_id: str = ""

@@ -69,6 +69,7 @@ def _prepared(name: str) -> PreparedObject:
             mass=row.mass,
             origin=f"built-in proxy of {row.object_id}",
             rgba=PROXY_RGBA,
+            graspable_up=row.graspable_up,
         )
     shape = procedural_shape(name)
     return PreparedObject(

@@ -105,8 +105,10 @@ def t_shape(x: float, y: float, z: float, arm: float) -> trimesh.Trimesh:
 
 
 def drill(x: float, y: float, z: float) -> trimesh.Trimesh:
-    """A power drill lying on its side: barrel along x on top, handle, battery; x by y by z."""
-    barrel = placed(capsule(z, x), y=(y - z) / 2)
-    battery = placed(box(0.45 * x, 0.25 * y, z), x=-0.12 * x, y=-0.375 * y)
-    handle = placed(box(0.24 * x, 0.75 * y, 0.75 * z), x=-0.12 * x, y=-0.05 * y)
-    return union(barrel, battery, handle)
+    """A power drill lying on its side, x by y by z: the handle along x from the battery (-x) to
+    the barrel, which lies along y (as in the YCB scan, whose handle side is the longer)."""
+    barrel = placed(capsule(z, y), y=(x - z) / 2)
+    battery = placed(box(0.45 * y, 0.25 * x, z), x=-0.12 * y, y=-0.375 * x)
+    handle = placed(box(0.24 * y, 0.75 * x, 0.75 * z), x=-0.12 * y, y=-0.05 * x)
+    shape = union(barrel, battery, handle)  # built with the barrel along x, then turned
+    return shape.apply_transform(trimesh.transformations.rotation_matrix(-np.pi / 2, [0, 0, 1]))

@@ -81,7 +81,9 @@ def _build(prepared: PreparedObject, options: ConvertOptions, folder: Path) -> d
     surface = surface_of(visual, prepared.rgba)
     _write_files(folder, prepared.name, visual, surface, parts, inertial.mass, inertial.inertia)
 
-    poses = resting_poses(folder / OBJECT_FILE, parts, options.max_resting_poses)
+    poses = resting_poses(
+        folder / OBJECT_FILE, parts, options.max_resting_poses, prepared.graspable_up
+    )
     if not poses:
         raise AssetConvertError(
             f"{label}: no resting pose stays put when dropped; check the mesh's scale and shape"

@@ -19,3 +19,4 @@ class PreparedObject:
     parts: list[trimesh.Trimesh] | None = None  # given convex collision parts (MSO), same frame
     origin: str = ""  # where it came from, for the record
     rgba: tuple[float, float, float, float] = (0.7, 0.7, 0.7, 1.0)  # colour where untextured
+    graspable_up: str = "z"  # object-frame axis standing vertical in the first resting pose

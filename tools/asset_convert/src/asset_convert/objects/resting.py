@@ -16,6 +16,13 @@ MAX_TILT = np.deg2rad(10.0)  # settling may not rotate the object further than t
 MAX_MOVED = 0.005  # m over the hold after settling (the issue's check)
 MAX_TURNED = np.deg2rad(3.0)  # rad over the hold after settling (the issue's check)
 SAME_UP = np.deg2rad(5.0)  # two poses whose up axes differ less are one pose (yaw is free)
+_S = np.sqrt(0.5)
+STANDING = {
+    "z": ((1.0, 0.0, 0.0, 0.0),),
+    "y": ((_S, _S, 0.0, 0.0), (_S, -_S, 0.0, 0.0)),
+    "x": ((_S, 0.0, -_S, 0.0), (_S, 0.0, _S, 0.0)),
+}
+"""Orientations (wxyz) standing an object-frame axis vertical: z as modelled, x or y both ways."""
 
 
 @dataclass(frozen=True)
@@ -34,8 +41,11 @@ def up_axis(quat: np.ndarray) -> np.ndarray:
     return rot.reshape(3, 3)[2]
 
 
-def candidates(parts: list[trimesh.Trimesh], limit: int) -> list[tuple[np.ndarray, float]]:
-    """The pose as modelled (z up) first, then up to `limit` likeliest stable poses of the hull."""
+def candidates(
+    parts: list[trimesh.Trimesh], limit: int, up: str = "z"
+) -> list[tuple[np.ndarray, float]]:
+    """The pose standing axis `up` vertical (`STANDING`: the likelier way up), then up to `limit`
+    likeliest stable poses of the hull."""
     hull = trimesh.convex.convex_hull(np.vstack([p.vertices for p in parts]))
     transforms, probabilities = trimesh.poses.compute_stable_poses(hull, center_mass=np.zeros(3))
     found = []
@@ -45,16 +55,25 @@ def candidates(parts: list[trimesh.Trimesh], limit: int) -> list[tuple[np.ndarra
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(transform[:3, :3]).ravel())
         found.append((quat, float(probability)))
-    upright = next((p for q, p in found if up_axis(q)[2] > np.cos(SAME_UP)), 0.0)
-    return [(np.array([1.0, 0.0, 0.0, 0.0]), upright), *found]
+    standing = [(quat, _likelihood(quat, found)) for quat in map(np.array, STANDING[up])]
+    return [max(standing, key=lambda pose: pose[1]), *found]
 
 
-def resting_poses(object_xml: Path, parts: list[trimesh.Trimesh], limit: int) -> list[RestingPose]:
-    """The candidates that settle in MuJoCo without tipping and then stay put, in that order."""
+def _likelihood(quat: np.ndarray, found: list[tuple[np.ndarray, float]]) -> float:
+    """The landing probability of the found pose with the same up axis as `quat`; 0 if none."""
+    axis = up_axis(quat)
+    return next((p for q, p in found if up_axis(q) @ axis > np.cos(SAME_UP)), 0.0)
+
+
+def resting_poses(
+    object_xml: Path, parts: list[trimesh.Trimesh], limit: int, up: str = "z"
+) -> list[RestingPose]:
+    """The candidates that settle in MuJoCo without tipping and then stay put, in that order: the
+    first is the graspable configuration (axis `up` vertical) where that is stable."""
     model = drop_spec(object_xml).compile()
     kept: list[RestingPose] = []
     ups: list[np.ndarray] = []
-    for quat, probability in candidates(parts, limit):
+    for quat, probability in candidates(parts, limit, up):
         result = settle(model, quat)
         if result.tilt > MAX_TILT or result.moved > MAX_MOVED or result.turned > MAX_TURNED:
             continue

@@ -42,8 +42,8 @@ def object_dirs(src: Path) -> list[Path]:
 
 
 def prepare(object_dir: Path, scale: float | None = None) -> PreparedObject:
-    """Load one YCB object: textured scan (metres, or `scale`), mass from `ycb_table` where the
-    id is known."""
+    """Load one YCB object: textured scan (metres, or `scale`), mass and graspable configuration
+    from `ycb_table` where the id is known."""
     path = mesh_file(object_dir)
     known = lookup(object_dir.name)
     return PreparedObject(
@@ -53,16 +53,19 @@ def prepare(object_dir: Path, scale: float | None = None) -> PreparedObject:
         mesh=load_mesh(path, scale),
         mass=known.mass if known else None,
         origin=str(path),
+        graspable_up=known.graspable_up if known else "z",
     )
 
 
 def jobs(src: Path, scale: float | None = None) -> list[Job]:
-    """One job per YCB object under `src`; the hash covers the mesh, its .mtl, its textures and a
-    given scale."""
+    """One job per YCB object under `src`; the hash covers the mesh, its .mtl, its textures, a
+    given scale and a graspable configuration other than as modelled."""
     found = []
     for object_dir in object_dirs(src):
         path = mesh_file(object_dir)
         files = sorted(p for p in path.parent.iterdir() if p.is_file())
         prep = partial(prepare, object_dir, scale)
-        found.append(Job(short_name(object_dir.name), tuple(files), prep, key=scale_key(scale)))
+        known = lookup(object_dir.name)
+        up = f",up={known.graspable_up}" if known and known.graspable_up != "z" else ""
+        found.append(Job(short_name(object_dir.name), tuple(files), prep, scale_key(scale) + up))
     return found
