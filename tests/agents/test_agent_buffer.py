@@ -119,6 +119,52 @@ def test_next_obs_is_the_added_one_at_episode_ends_and_across_the_wrap(capacity:
     assert last_steps <= seen
 
 
+def n_step_reference(kept: list[Transition], n: int, gamma: float) -> list[Transition]:
+    """Each transition's n-step row, computed the slow way from the live transitions."""
+    out = []
+    for i, (obs, action, _, _, _) in enumerate(kept):
+        ret, steps, last = 0.0, 0, kept[i]
+        for k in range(i, min(i + n, len(kept))):
+            if k > i and (kept[k - 1][3] != kept[k][0] or kept[k - 1][4]):
+                break
+            ret, steps, last = ret + gamma**steps * kept[k][2], steps + 1, kept[k]
+        out.append((obs, action, ret, last[3], last[4], steps))
+    return out
+
+
+@pytest.mark.parametrize(("capacity", "n"), [(4, 3), (10, 3), (10, 1), (30, 5)])
+def test_n_step_rows_sum_the_rewards_of_the_episode_and_stop_at_its_end(
+    capacity: int, n: int
+) -> None:
+    lengths, gamma = [3, 1, 4, 2, 6, 1, 1, 5, 3, 9, 2], 0.9
+    added = episodes(lengths)
+    buf = ReplayBuffer(capacity, 3, 1, CPU)
+    for i, step in enumerate(added):
+        buf.add(*step)
+        expected = n_step_reference(live(added[: i + 1], capacity), n, gamma)
+        batch = buf.n_step_rows(torch.arange(len(buf)), n, gamma)
+        got = [(*t, int(h)) for t, h in zip(rows(batch), batch.horizon, strict=True)]
+        assert [t[:2] + t[3:] for t in got] == [t[:2] + t[3:] for t in expected]
+        np.testing.assert_allclose([t[2] for t in got], [t[2] for t in expected], rtol=1e-6)
+    assert buf.sample(16).horizon is None  # one-step rows by default
+    agent = SAC(3, -np.ones(1), np.ones(1), Config(hidden_sizes=(8,), n_step=n), CPU)
+    batch = agent.minibatch(buf, 64)  # the agent's minibatches follow its config
+    assert (batch.horizon is None) == (n == 1) and len(batch.obs) == 64
+    if n > 1:
+        assert batch.horizon.min() >= 1 and batch.horizon.max() <= n
+
+
+def test_n_step_rows_stop_at_a_termination_even_where_the_next_episode_shares_its_slot() -> None:
+    buf = ReplayBuffer(8, 2, 1, CPU)
+    for i in range(4):  # two 2-step episodes, the second starting where the first ended
+        buf.add(np.full(2, i), np.full(1, i), 1.0, np.full(2, i + 1), i == 1)
+    batch = buf.n_step_rows(torch.arange(4), 3, 0.5)
+    assert batch.horizon.tolist() == [2.0, 1.0, 2.0, 1.0]
+    assert batch.rewards.tolist() == [1.5, 1.0, 1.5, 1.0]
+    assert batch.next_obs[:, 0].tolist() == [2.0, 2.0, 4.0, 4.0]
+    assert batch.terminated.tolist() == [1.0, 1.0, 0.0, 0.0]
+
+
 def test_a_reset_to_the_final_observation_shares_its_slot() -> None:
     buf = ReplayBuffer(4, 2, 1, CPU)
     for i in range(4):  # two 2-step episodes, the second starting where the first ended

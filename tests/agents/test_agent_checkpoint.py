@@ -1,16 +1,20 @@
-"""Checkpoints: exact round trip of networks, optimisers, alpha, buffer, RNG; atomic writes."""
+"""Checkpoints: exact round trip of networks, optimisers, alpha, buffer, RNG; atomic writes;
+the records' fields through their files."""
 
 from __future__ import annotations
 
+import dataclasses
 import random
+import re
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
 import torch
 from agent_envs import DICT_PENDULUM
-from resprect_agent.config import Config
+from resprect_agent.config import Config, to_dict
 from resprect_agent.core import checkpoint as ckpt
 from resprect_agent.core.buffer import ReplayBuffer
 from resprect_agent.core.flatten import ObsFlattener
@@ -38,21 +42,29 @@ def fresh(env: gym.Env) -> Trainer:
     return Trainer(agent, env, ReplayBuffer(1000, f.dim, 1, CPU), f, CONFIG)
 
 
+def run_of(env: gym.Env) -> ckpt.Run:
+    spaces = ckpt.Spaces.of(ObsFlattener(env.observation_space), env.action_space)
+    return ckpt.Run(method="sac", config=to_dict(CONFIG), env_spec={}, spaces=spaces, base=None)
+
+
+def record_of(trainer: Trainer, env: gym.Env, buffer: bool = False) -> ckpt.Checkpoint:
+    kept = trainer.buffer if buffer else None
+    return ckpt.Checkpoint.of(run_of(env), trainer.agent, kept, trainer.state_dict(), 1.5, env)
+
+
 def save(trainer: Trainer, env: gym.Env, path: Path, buffer: bool = True) -> None:
-    contents = ckpt.checkpoint_contents(
-        trainer.agent, trainer.buffer if buffer else None, trainer.state_dict(), env, {}
-    )
-    ckpt.save_checkpoint(path, contents)
+    record_of(trainer, env, buffer).save(path)
 
 
-def restore(trainer: Trainer, env: gym.Env, path: Path) -> dict:
-    contents = ckpt.load_checkpoint(path)
-    ckpt.load_agent_state(trainer.agent, contents, ckpt.AGENT_PARTS)
-    if contents["buffer"] is not None:
-        trainer.buffer.load_state_dict(contents["buffer"])
-    trainer.load_state_dict(contents["progress"])
-    ckpt.set_rng_states(contents["rng"], env)
-    return contents
+def restore(trainer: Trainer, env: gym.Env, path: Path) -> ckpt.Checkpoint:
+    record = ckpt.load_checkpoint(path)
+    assert isinstance(record, ckpt.Checkpoint)
+    record.load_agent(trainer.agent)
+    if record.buffer is not None:
+        trainer.buffer.load_state_dict(record.buffer)
+    trainer.load_state_dict(record.trainer)
+    ckpt.set_rng_states(record.rng, env)
+    return record
 
 
 def assert_same_tensors(a, b) -> None:
@@ -94,7 +106,7 @@ def test_training_after_reload_continues_bit_for_bit(tmp_path) -> None:
     env2 = gym.make(DICT_PENDULUM)
     env2.reset(seed=5)  # another episode state: the reload must not depend on it
     other = fresh(env2)
-    states = restore(other, env2, tmp_path / "a.pt")["rng"]
+    states = restore(other, env2, tmp_path / "a.pt").rng
     other.reset()
     other.collect(40)
     ckpt.set_rng_states(states, env)
@@ -120,7 +132,7 @@ def test_save_buffer_false_leaves_the_buffer_out(tmp_path) -> None:
     env.reset(seed=0)
     trainer = fresh(env)
     save(trainer, env, tmp_path / "a.pt", buffer=False)
-    assert ckpt.load_checkpoint(tmp_path / "a.pt")["buffer"] is None
+    assert ckpt.load_checkpoint(tmp_path / "a.pt").buffer is None
 
 
 def test_a_failed_write_keeps_the_old_file_and_leaves_no_temp(tmp_path, monkeypatch) -> None:
@@ -160,20 +172,16 @@ def test_corrupt_checkpoints_give_one_line_errors_naming_the_file(tmp_path, dama
     assert "\n" not in str(err.value)
 
 
-def contents_of(trainer: Trainer, env: gym.Env) -> dict:
-    return ckpt.checkpoint_contents(trainer.agent, None, trainer.state_dict(), env, {})
-
-
 def test_a_save_keeps_the_checkpoint_before_it_as_previous(tmp_path) -> None:
     trainer, env = trained()
     last, previous = tmp_path / ckpt.LAST, tmp_path / ckpt.PREVIOUS
-    ckpt.save_checkpoint(last, contents_of(trainer, env), previous)
+    record_of(trainer, env).save(last, previous)
     assert not previous.exists()
     first = last.read_bytes()
     trainer.collect(20)
-    ckpt.save_checkpoint(last, contents_of(trainer, env), previous)
+    record_of(trainer, env).save(last, previous)
     assert previous.read_bytes() == first
-    assert ckpt.load_checkpoint(last)["progress"]["step"] == 80
+    assert ckpt.load_checkpoint(last).step == 80
     assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt", "previous.pt"]
 
 
@@ -181,15 +189,15 @@ def test_a_save_keeps_the_checkpoint_before_it_as_previous(tmp_path) -> None:
 def test_resuming_falls_back_to_the_previous_checkpoint(tmp_path, damage) -> None:
     trainer, env = trained()
     last, previous = tmp_path / ckpt.LAST, tmp_path / ckpt.PREVIOUS
-    ckpt.save_checkpoint(last, contents_of(trainer, env), previous)
+    record_of(trainer, env).save(last, previous)
     trainer.collect(20)
-    ckpt.save_checkpoint(last, contents_of(trainer, env), previous)
+    record_of(trainer, env).save(last, previous)
     if damage == "truncate":
         last.write_bytes(last.read_bytes()[:5000])
     else:
         last.unlink()
-    contents, note = ckpt.load_resumable(tmp_path)
-    assert contents["progress"]["step"] == 60
+    record, note = ckpt.load_resumable(tmp_path)
+    assert record.step == 60
     assert note.startswith("warning: checkpoint ") and str(last) in note and "\n" not in note
     assert "resuming from previous.pt, the checkpoint before it" in note
     assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt"]  # the good one, renamed
@@ -204,4 +212,85 @@ def test_resuming_with_both_checkpoints_unreadable_names_both(tmp_path) -> None:
     with pytest.raises(CheckpointError) as err:
         ckpt.load_resumable(tmp_path)
     assert str(last) in str(err.value) and str(previous) in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def records(trainer: Trainer, env: gym.Env) -> dict[str, ckpt.Checkpoint | ckpt.PPOCheckpoint]:
+    """A SAC checkpoint with a base and its buffer, and a ppo one."""
+    run = run_of(env)
+    actor = trainer.agent.actor.state_dict()
+    base = ckpt.BaseActor(actor=actor, config=run.config, spaces=run.spaces)
+    sac = ckpt.Checkpoint.of(
+        dataclasses.replace(run, method="resprect", base=base),
+        trainer.agent,
+        trainer.buffer,
+        trainer.state_dict(),
+        1.5,
+        env,
+    )
+    ppo = ckpt.PPOCheckpoint(
+        **dataclasses.replace(run, method="ppo").kwargs(),
+        ppo={"actor_state_dict": {"mlp.0.weight": torch.randn(4, 3)}, "iter": 2},
+        step=64,
+        episodes=3,
+        recent=[[-12.5, 20, False, "time_limit"]],
+        wall_time=2.5,
+        rng=ckpt.rng_states(None),
+    )
+    return {"sac": sac, "ppo": ppo}
+
+
+def plain(value: Any) -> Any:
+    """A field's value as its file holds it (nested records as their dicts)."""
+    return value.to_dict() if hasattr(value, "to_dict") else value
+
+
+def test_every_field_of_a_record_loads_back_equal(tmp_path) -> None:
+    trainer, env = trained()
+    loaded = {}
+    for name, record in records(trainer, env).items():
+        record.save(tmp_path / f"{name}.pt")
+        loaded[name] = ckpt.load_checkpoint(tmp_path / f"{name}.pt")
+        assert type(loaded[name]) is type(record)
+        for field in dataclasses.fields(record):
+            mine, saved = getattr(loaded[name], field.name), getattr(record, field.name)
+            assert_same_tensors(plain(mine), plain(saved))
+    assert loaded["sac"].step == 60 and loaded["ppo"].step == 64
+
+
+@pytest.mark.parametrize(
+    ("kind", "field"),
+    [
+        ("sac", "method"),
+        ("sac", "actor"),
+        ("sac", "progress.trainer"),
+        ("sac", "spaces.obs"),
+        ("sac", "base.spaces.action_low"),
+        ("ppo", "ppo"),
+        ("ppo", "progress.recent"),
+    ],
+)
+def test_a_checkpoint_missing_a_field_is_a_one_line_error_naming_it(tmp_path, kind, field) -> None:
+    env = gym.make(DICT_PENDULUM)
+    env.reset(seed=0)
+    contents = records(fresh(env), env)[kind].to_dict()
+    *tables, key = field.split(".")
+    table = contents
+    for name in tables:
+        table = table[name]
+    del table[key]
+    path = tmp_path / "c.pt"
+    torch.save(contents, path)
+    message = re.escape(f"checkpoint {path} lacks the field '{field}'")
+    with pytest.raises(CheckpointError, match=message) as err:
+        ckpt.load_checkpoint(path)
+    assert "\n" not in str(err.value)
+
+
+def test_a_ppo_checkpoint_where_a_sac_actor_is_needed_is_a_one_line_error(tmp_path) -> None:
+    env = gym.make(DICT_PENDULUM)
+    env.reset(seed=0)
+    records(fresh(env), env)["ppo"].save(tmp_path / "ppo.pt")
+    with pytest.raises(CheckpointError, match="is a ppo run's, without a SAC actor") as err:
+        ckpt.Checkpoint.load(tmp_path / "ppo.pt")
     assert "\n" not in str(err.value)

@@ -73,10 +73,10 @@ def test_gpayn_checkpoints_its_demonstrations_apart(tmp_path) -> None:
     common = ["--method", "gpayn", "--obj", "mustard_bottle", "--out", str(tmp_path), *TINY]
     small = ["--max-episode-steps", "40", "--set", "gpayn_demo_transitions=60"]
     assert main([*common, *small, "--total-timesteps", "50", "--set", "eval_every=50"]) == 0
-    buffer = load_checkpoint(tmp_path / "checkpoints" / "last.pt")["buffer"]
+    buffer = load_checkpoint(tmp_path / "checkpoints" / "last.pt").buffer
     assert len(buffer["demos"]["positions"]) == 60 and len(buffer["online"]["positions"]) == 50
     assert main([*common, "--resume", "--total-timesteps", "80"]) == 0
-    buffer = load_checkpoint(tmp_path / "checkpoints" / "last.pt")["buffer"]
+    buffer = load_checkpoint(tmp_path / "checkpoints" / "last.pt").buffer
     assert len(buffer["demos"]["positions"]) == 60 and len(buffer["online"]["positions"]) == 80
 
 
@@ -101,9 +101,9 @@ def test_gpayn_pretrains_its_actor_before_the_first_env_step(tmp_path) -> None:
     small = ["--max-episode-steps", "40", "--set", "gpayn_demo_transitions=60"]
     pretrain = ["--set", "gpayn_pretrain_steps=25", "--total-timesteps", "40"]
     assert main([*args, *small, *pretrain, "--set", "eval_every=40"]) == 0
-    contents = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
-    assert contents["updates"] == 16
-    assert contents["actor_optimizer"]["state"][0]["step"] == 25 + 16
+    checkpoint = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
+    assert checkpoint.updates == 16
+    assert checkpoint.actor_optimizer["state"][0]["step"] == 25 + 16
 
 
 def test_evaluate_policy_trains_the_critics_alone() -> None:

@@ -191,8 +191,10 @@ def test_either_backward_trains_to_the_same_parameters_and_resumes_the_other() -
     # a manual run's checkpointed state resumes under autograd (the same tensors either way)
     resumed = SAC(5, -np.ones(1), np.ones(1), agents["autograd"].config, CPU, **index)
     # deep-copied as a saved file would be: loading shares Adam's state tensors otherwise
-    contents = copy.deepcopy(ckpt.checkpoint_contents(agents["manual"], None, {}, None, {}))
-    ckpt.load_agent_state(resumed, contents, ckpt.AGENT_PARTS)
+    spaces = ckpt.Spaces(obs={"": [5]}, action_low=[-1.0], action_high=[1.0])
+    run = ckpt.Run(method="sac", config={}, env_spec={}, spaces=spaces, base=None)
+    checkpoint = copy.deepcopy(ckpt.Checkpoint.of(run, agents["manual"], None, {}, 0.0, None))
+    checkpoint.load_agent(resumed)
     train_and_compare(agents["manual"], resumed, 5)
     assert resumed.updates == agents["manual"].updates == 10
 

@@ -21,10 +21,10 @@ def test_acts_as_the_checkpoint_actor_in_the_training_env(base_checkpoint) -> No
     env = policy.make_env()
     obs, _ = env.reset(seed=0)
     # the deterministic action, by hand: tanh(mean) of the saved actor on the flat observation
-    contents = load_checkpoint(base_checkpoint)
+    checkpoint = load_checkpoint(base_checkpoint)
     flat = ObsFlattener(env.observation_space)(obs)
     actor = Actor(flat.size, -torch.ones(1), torch.ones(1), (32, 32))
-    actor.load_state_dict(contents["actor"])
+    actor.load_state_dict(checkpoint.actor)
     mean = actor(torch.as_tensor(flat)[None])[2][0].numpy()
     np.testing.assert_array_equal(policy(obs), mean)
     torch.manual_seed(0)

@@ -13,6 +13,7 @@ from resprect_agent.config import from_dict
 from resprect_agent.core.buffer import Batch
 from resprect_agent.core.checkpoint import load_checkpoint
 from resprect_agent.core.flatten import ObsFlattener
+from resprect_agent.errors import ConfigError
 from resprect_agent.methods import Context, get_method
 from resprect_agent.methods.base_policy import BasePolicy
 
@@ -29,7 +30,7 @@ class Recorder(gym.Wrapper):
 
 def build(method_name: str, base_path):
     base = load_checkpoint(base_path)
-    config = from_dict(base["config"], "base")
+    config = from_dict(base.config, "base")
     ctx = Context(config, CPU, 0, lambda obj: gym.make(DICT_PENDULUM), base)
     method = get_method(method_name)
     recorder = Recorder(gym.make(DICT_PENDULUM))
@@ -43,8 +44,8 @@ def build(method_name: str, base_path):
 def method_and_context(method_name: str, base_path, **config_values):
     """The method and a context whose config is the base's with ``config_values`` changed."""
     base = load_checkpoint(base_path)
-    base["config"] = {**base["config"], **config_values}
-    config = from_dict(base["config"], "base")
+    base.config = {**base.config, **config_values}
+    config = from_dict(base.config, "base")
     ctx = Context(config, CPU, 0, lambda obj: gym.make(DICT_PENDULUM), base)
     return get_method(method_name), ctx
 
@@ -102,19 +103,19 @@ def test_zero_residual_executes_the_base_action(method, base_checkpoint) -> None
 def test_resprect_starts_from_the_base_critics_param_for_param(base_checkpoint) -> None:  # noqa: F811
     agent, _, _, _, base = build("resprect", base_checkpoint)
     for part in ("critic", "critic_target"):
-        mine, theirs = getattr(agent, part).state_dict(), base[part]
+        mine, theirs = getattr(agent, part).state_dict(), getattr(base, part)
         assert mine.keys() == theirs.keys()
         for k in mine:
             torch.testing.assert_close(mine[k], theirs[k], rtol=0, atol=0)
-    mine, theirs = agent.critic_optimizer.state_dict(), base["critic_optimizer"]
+    mine, theirs = agent.critic_optimizer.state_dict(), base.critic_optimizer
     assert mine["state"].keys() == theirs["state"].keys() and len(mine["state"]) > 0
     for i, state in mine["state"].items():
         for k in ("exp_avg", "exp_avg_sq", "step"):
             torch.testing.assert_close(state[k], theirs["state"][i][k], rtol=0, atol=0)
     actor_w = agent.actor.trunk[0].weight
-    assert actor_w.shape[1] == base["actor"]["trunk.0.weight"].shape[1] + 1  # + base action
+    assert actor_w.shape[1] == base.actor["trunk.0.weight"].shape[1] + 1  # + base action
     assert math.isclose(agent.log_alpha.exp().item(), 0.01, rel_tol=1e-6)
-    assert not math.isclose(base["log_alpha"].exp().item(), 0.01, rel_tol=1e-6)
+    assert not math.isclose(base.log_alpha.exp().item(), 0.01, rel_tol=1e-6)
 
 
 def test_resprect_critics_see_state_without_base_and_clipped_total_action(base_checkpoint) -> None:  # noqa: F811
@@ -150,8 +151,8 @@ def test_residual_critics_see_base_action_in_state_and_residual_action(base_chec
     first = agent.critic.members[0][0].weight
     assert first.shape[1] == 5  # full obs (4) + residual action (1)
     hidden = agent.critic.members[0][2].weight  # same shape as the base's: compare the weights
-    assert hidden.shape == base["critic"]["members.0.2.weight"].shape
-    assert not torch.allclose(hidden, base["critic"]["members.0.2.weight"])
+    assert hidden.shape == base.critic["members.0.2.weight"].shape
+    assert not torch.allclose(hidden, base.critic["members.0.2.weight"])
 
 
 @pytest.mark.parametrize("method", ["residual", "resprect"])
@@ -165,7 +166,7 @@ def test_no_gradient_reaches_the_base_policy(method, base_checkpoint) -> None:  
         agent.update(hand_batch())
     for name, p in policy.actor.named_parameters():
         assert not p.requires_grad and p.grad is None
-        torch.testing.assert_close(p, base["actor"][name], rtol=0, atol=0)
+        torch.testing.assert_close(p, base.actor[name], rtol=0, atol=0)
     torch.testing.assert_close(policy.actor(x[None])[2], before, rtol=0, atol=0)
 
 
@@ -205,3 +206,15 @@ def test_residual_scale_bounds_the_residual_not_the_total_action(method, base_ch
     if method == "resprect":  # the critics clip the total action to the env's range
         torch.testing.assert_close(agent.critic_inputs.high, torch.as_tensor(high))
         torch.testing.assert_close(agent.critic_inputs.low, torch.as_tensor(low))
+
+
+@pytest.mark.parametrize("method", ["resprect", "finetune"])
+def test_a_base_without_critic_layer_norm_is_refused(method, base_checkpoint) -> None:  # noqa: F811
+    base = load_checkpoint(base_checkpoint)
+    config = from_dict({**base.config, "critic_layer_norm": True}, "test")
+    ctx = Context(config, CPU, 0, lambda obj: gym.make(DICT_PENDULUM), base)
+    m = get_method(method)
+    env = m.wrap_env(gym.make(DICT_PENDULUM), ctx)
+    flatten = ObsFlattener(env.observation_space)
+    with pytest.raises(ConfigError, match=r"critic_layer_norm=False, the config has True; add"):
+        m.warm_start(m.make_agent(flatten, env, ctx), flatten, env, ctx)

@@ -66,11 +66,18 @@ def test_twin_critic_members_are_independent_mlps() -> None:
 
 
 @pytest.mark.parametrize("terminated", [0.0, 1.0])
-def test_critic_loss_uses_min_of_target_critics_and_entropy_term(terminated: float) -> None:
+@pytest.mark.parametrize("backward", ["manual", "autograd"])
+@pytest.mark.parametrize("n_step", [False, True])
+def test_critic_loss_uses_min_of_target_critics_and_entropy_term(
+    terminated: float, backward: str, n_step: bool
+) -> None:
     torch.manual_seed(0)
-    agent = small_agent(gamma=0.9)
+    agent = small_agent(gamma=0.9, backward=backward)
     before = copy.deepcopy(agent)
     batch = random_batch(terminated=terminated)
+    horizon = torch.tensor([1.0, 2.0, 3.0, 1.0, 2.0, 3.0, 1.0, 2.0])
+    if n_step:  # n-step rows bootstrap with gamma ** (their number of rewards)
+        batch = batch._replace(horizon=horizon)
     torch.manual_seed(7)
     losses = agent.update(batch)
     torch.manual_seed(7)
@@ -79,7 +86,8 @@ def test_critic_loss_uses_min_of_target_critics_and_entropy_term(terminated: flo
         next_a, next_logp, _ = before.actor(batch.next_obs)
         q_next = before.critic_target(torch.cat([batch.next_obs, next_a], -1))
         soft = torch.minimum(q_next[0], q_next[1]) - alpha * next_logp
-        target = batch.rewards + 0.9 * (1 - terminated) * soft
+        discount = 0.9**horizon if n_step else 0.9
+        target = batch.rewards + discount * (1 - terminated) * soft
         q = before.critic(torch.cat([batch.obs, batch.actions], -1))
     expected = ((q[0] - target) ** 2).mean() + ((q[1] - target) ** 2).mean()
     torch.testing.assert_close(losses["critic_loss"], expected)
@@ -195,3 +203,27 @@ def test_critic_burn_in_trains_the_critics_alone_then_both() -> None:
     trainer.collect(10)  # then SAC updates
     assert not same(actor0, agent.actor)
     assert agent.log_alpha.item() != alpha0
+
+
+def test_layer_norm_critics_bound_q_of_inputs_far_outside_the_data() -> None:
+    torch.manual_seed(0)
+    plain, normed = TwinCritic(6, (16, 16)), TwinCritic(6, (16, 16), layer_norm=True)
+    x = torch.randn(32, 6)
+    q_plain = [plain(x * s) for s in (1e3, 1e5)]
+    q_normed = [normed(x * s) for s in (1e3, 1e5)]
+    # a ReLU MLP is nearly linear in the input's scale; LayerNorm divides the scale out
+    assert (q_plain[1] - 100 * q_plain[0]).norm() < 0.01 * q_plain[1].norm()
+    assert torch.allclose(q_normed[1], q_normed[0], atol=1e-3)
+    assert q_normed[1].abs().max() < 10
+
+
+def test_layer_norm_critics_train_their_norms_by_autograd() -> None:
+    agent = small_agent(critic_layer_norm=True)  # backward stays "manual": autograd is implied
+    norms = [m for m in agent.critic.modules() if isinstance(m, torch.nn.LayerNorm)]
+    assert len(norms) == 4  # two members, two hidden layers each
+    before = copy.deepcopy(agent.critic.state_dict())
+    losses = agent.update(random_batch())
+    assert all(torch.isfinite(v) for v in losses.values())
+    after = agent.critic.state_dict()
+    changed = [k for k in before if not torch.equal(before[k], after[k])]
+    assert set(changed) == set(before)  # every weight, bias and norm parameter moved

@@ -70,9 +70,7 @@ def test_sac_learns_pendulum(tmp_path, seed) -> None:
 def test_sac_run_writes_every_output(tmp_path) -> None:
     assert train_run(tmp_path, "sac", "--set", "log_every=50", steps=200) == 0
     assert_run_outputs(tmp_path, 200)
-    assert (
-        load_checkpoint(tmp_path / "checkpoints" / "last.pt")["progress"]["trainer"]["step"] == 200
-    )
+    assert load_checkpoint(tmp_path / "checkpoints" / "last.pt").step == 200
 
 
 @pytest.mark.parametrize("method", ["residual", "resprect", "finetune", "pretrained", "reptile"])
@@ -95,8 +93,8 @@ def test_same_seed_same_result_bit_for_bit(tmp_path) -> None:
     for out in outs:
         assert train_run(out, "sac", "--seed", "3", steps=150) == 0
     a, b = (load_checkpoint(o / "checkpoints" / "last.pt") for o in outs)
-    for k in a["actor"]:
-        torch.testing.assert_close(a["actor"][k], b["actor"][k], rtol=0, atol=0)
+    for k in a.actor:
+        torch.testing.assert_close(a.actor[k], b.actor[k], rtol=0, atol=0)
     assert csv_without_wall_time(outs[0]) == csv_without_wall_time(outs[1])
 
 
@@ -114,7 +112,7 @@ def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(tmp_path) -> None:
     deadline = time.monotonic() + 120
     try:
         while time.monotonic() < deadline and proc.poll() is None:
-            if last.is_file() and load_checkpoint(last)["progress"]["trainer"]["step"] >= 300:
+            if last.is_file() and load_checkpoint(last).step >= 300:
                 break
             time.sleep(0.05)
         assert proc.poll() is None, "the run ended before it could be killed"
@@ -122,7 +120,7 @@ def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(tmp_path) -> None:
         proc.wait()
     finally:
         proc.kill()
-    killed_at = load_checkpoint(last)["progress"]["trainer"]["step"]  # a complete file
+    killed_at = load_checkpoint(last).step  # a complete file
     assert 300 <= killed_at < steps
     assert killed_at % 100 == 0  # each due checkpoint waits for the 100-step episode to end
     config_before = (out / "config.json").read_text()
@@ -130,10 +128,10 @@ def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(tmp_path) -> None:
 
     assert main([*args, "--resume", "--no-progress"]) == 0
     final = load_checkpoint(last)
-    assert final["progress"]["trainer"]["step"] == steps
+    assert final.step == steps
     assert (out / "config.json").read_text() == config_before
     written = json.loads(config_before)
-    assert final["config"] == {k: written[k] for k in final["config"]}
+    assert final.config == {k: written[k] for k in final.config}
     stamps = [r["timesteps"] for r in rows(out)]
     assert stamps == sorted(set(stamps)) and stamps[-1] == steps
     assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt", "previous.pt"]
@@ -143,8 +141,9 @@ def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(tmp_path) -> None:
     assert main([*common, "--out", str(straight), "--no-progress"]) == 0
     reference = load_checkpoint(straight / "checkpoints" / "last.pt")
     for part in ("actor", "critic", "critic_target"):
-        for k, v in reference[part].items():
-            torch.testing.assert_close(final[part][k], v, rtol=0, atol=0, msg=f"{part}.{k}")
+        for k, v in getattr(reference, part).items():
+            mine = getattr(final, part)[k]
+            torch.testing.assert_close(mine, v, rtol=0, atol=0, msg=f"{part}.{k}")
     assert csv_without_wall_time(out) == csv_without_wall_time(straight)
 
 
@@ -234,9 +233,9 @@ def test_resume_continues_a_warm_started_run(tmp_path, method, base_checkpoint) 
     resume = ["--resume", "--total-timesteps", "120"]
     assert train_run(tmp_path, method, *extra, *resume, steps=60) == 0
     final = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
-    assert final["progress"]["trainer"]["step"] == 120
+    assert final.step == 120
     # train_freq 5, gradient_steps 2, the first 30 steps critic-only: the counter went on
-    assert final["updates"] == (120 - 30) // 5 * 2
+    assert final.updates == (120 - 30) // 5 * 2
     assert [r["timesteps"] for r in rows(tmp_path)] == [60, 120]
 
 
@@ -252,7 +251,7 @@ def test_a_used_output_folder_is_refused_unless_resumed_or_overwritten(tmp_path,
     assert rows(tmp_path)[-1]["timesteps"] == 50  # untouched
     assert train_run(tmp_path, "sac", "--overwrite", steps=30) == 0
     assert [r["timesteps"] for r in rows(tmp_path)] == [30]
-    assert load_checkpoint(tmp_path)["progress"]["trainer"]["step"] == 30  # a run folder loads
+    assert load_checkpoint(tmp_path).step == 30  # a run folder loads
     assert train_run(tmp_path, "sac", "--resume", steps=60) == 0
     assert "resuming" in capsys.readouterr().out
 
@@ -311,7 +310,7 @@ def test_resume_falls_back_to_the_previous_checkpoint_when_last_is_truncated(tmp
     assert train_run(tmp_path, "sac", *every, steps=300) == 0
     last = tmp_path / "checkpoints" / "last.pt"
     previous = tmp_path / "checkpoints" / "previous.pt"
-    assert load_checkpoint(previous)["progress"]["trainer"]["step"] == 200
+    assert load_checkpoint(previous).step == 200
     last.write_bytes(last.read_bytes()[: last.stat().st_size // 2])
     capsys.readouterr()
     assert train_run(tmp_path, "sac", *every, "--resume", "--total-timesteps", "400") == 0
@@ -323,9 +322,9 @@ def test_resume_falls_back_to_the_previous_checkpoint_when_last_is_truncated(tmp
         "; resuming from previous.pt, the checkpoint before it (renamed last.pt)"
     )
     assert f"resuming {tmp_path} at step 200 of 400" in captured.out
-    assert load_checkpoint(last)["progress"]["trainer"]["step"] == 400
+    assert load_checkpoint(last).step == 400
     assert [r["timesteps"] for r in rows(tmp_path)] == [300, 400]  # the 300 row was redone
-    assert load_checkpoint(previous)["progress"]["trainer"]["step"] == 300
+    assert load_checkpoint(previous).step == 300
 
 
 def test_without_a_preset_a_cpu_only_machine_gets_the_cpu_preset(tmp_path, monkeypatch, capsys):
@@ -396,9 +395,9 @@ def test_the_shipped_base_loads_by_name_and_is_the_default(tmp_path, capsys) -> 
 
     path = base_path("procedural")
     assert path == SHIPPED["procedural"] and path.stat().st_size < 20 * 2**20
-    contents = load_checkpoint(path)
-    assert contents["env_spec"]["obj"] == "procedural" and contents["buffer"] is None
-    assert "center_in_hand" in contents["spaces"]["obs"]
+    shipped = load_checkpoint(path)
+    assert shipped.env_spec["obj"] == "procedural" and shipped.buffer is None
+    assert "center_in_hand" in shipped.spaces.obs
     assert base_path(tmp_path) == tmp_path  # any other value is a path
     out = tmp_path / "pre"
     args = ["--method", "pretrained", "--obj", "tomato_soup_can", "--preset", "cpu", "--out"]

@@ -35,8 +35,8 @@ def test_sac_trains_on_adroit_door(tmp_path) -> None:
     assert row["end_time_limit"] == 1.0 and row["success_rate"] in (0.0, 1.0)
     assert np.isfinite(row["mean_return"])
     assert json.loads((out / "config.json").read_text())["env"]["id"] == "AdroitHandDoor-v1"
-    contents = load_checkpoint(out)
-    assert contents["spaces"]["obs"] == {"": [39]} and len(contents["spaces"]["action_low"]) == 28
+    checkpoint = load_checkpoint(out)
+    assert checkpoint.spaces.obs == {"": [39]} and len(checkpoint.spaces.action_low) == 28
     assert (out / "success_rate.png").is_file() and (out / "tensorboard").is_dir()
 
 

@@ -14,7 +14,7 @@ import pytest
 import torch
 from agent_envs import TINY
 from resprect_agent.config import PRESETS, with_values
-from resprect_agent.core.checkpoint import load_checkpoint
+from resprect_agent.core.checkpoint import PPOCheckpoint, load_checkpoint
 from resprect_agent.core.evaluate import evaluate
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.metrics import COLUMNS, END_COLUMNS
@@ -36,9 +36,9 @@ def rows(out: Path) -> list[dict[str, float]]:
         return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
 
 
-def adam_steps(contents: dict) -> int:
+def adam_steps(checkpoint: PPOCheckpoint) -> int:
     """Updates the checkpoint's PPO optimiser has taken."""
-    return int(contents["ppo"]["optimizer_state_dict"]["state"][0]["step"])
+    return int(checkpoint.ppo["optimizer_state_dict"]["state"][0]["step"])
 
 
 def test_ppo_on_icub_writes_the_run_folder_and_resumes(tmp_path, capsys) -> None:
@@ -68,24 +68,24 @@ def test_ppo_on_icub_writes_the_run_folder_and_resumes(tmp_path, capsys) -> None
     assert (out / "success_rate.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert json.loads((out / "config.json").read_text())["method"] == "ppo"
 
-    contents = load_checkpoint(out)
-    assert contents["method"] == "ppo" and contents["progress"]["step"] == 96
-    assert contents["progress"]["episodes"] == 4  # 96 steps of 2 envs, 20-step episodes
-    actor, critic = contents["ppo"]["actor_state_dict"], contents["ppo"]["critic_state_dict"]
+    checkpoint = load_checkpoint(out)
+    assert checkpoint.method == "ppo" and checkpoint.step == 96
+    assert checkpoint.episodes == 4  # 96 steps of 2 envs, 20-step episodes
+    actor, critic = checkpoint.ppo["actor_state_dict"], checkpoint.ppo["critic_state_dict"]
     state_dim = actor["mlp.0.weight"].shape[1]  # the cpu preset's keys, hand frame ones too
     assert state_dim == 6 + 9 + 3 + 5 + 3 + 9 and critic["mlp.0.weight"].shape[1] == state_dim + 7
     per_rollout = PRESETS["cpu"].ppo_epochs * PRESETS["cpu"].ppo_mini_batches
-    assert adam_steps(contents) == 3 * per_rollout
+    assert adam_steps(checkpoint) == 3 * per_rollout
 
     capsys.readouterr()
     assert main([*args, "--resume", "--total-timesteps", "160"]) == 0
     assert f"resuming {out} at step 96 of 160" in capsys.readouterr().out
     resumed = rows(out)
     assert resumed[:2] == first and [r["timesteps"] for r in resumed] == [64, 96, 128, 160]
-    contents = load_checkpoint(out)
-    assert contents["progress"]["step"] == 160  # the episodes restarted at step 96: 1 more each
-    assert contents["progress"]["episodes"] == 4 + 2
-    assert adam_steps(contents) == 5 * per_rollout  # the checkpoint's optimiser went on
+    checkpoint = load_checkpoint(out)
+    assert checkpoint.step == 160  # the episodes restarted at step 96: 1 more each
+    assert checkpoint.episodes == 4 + 2
+    assert adam_steps(checkpoint) == 5 * per_rollout  # the checkpoint's optimiser went on
 
 
 def test_adapter_dones_and_time_outs_follow_the_env() -> None:
@@ -161,6 +161,6 @@ def test_ppo_improves_on_a_small_env(tmp_path) -> None:
     way = [(r["mean_return"] - still) / (best.mean_return - still) for r in table]
     assert len(table) == 32 and still < best.mean_return - 1
     assert way[0] < 0.5 and way[-1] > 0.85, way
-    ppo = load_checkpoint(out)["ppo"]  # no privileged group: the critic sees what the actor does
+    ppo = load_checkpoint(out).ppo  # no privileged group: the critic sees what the actor does
     assert ppo["actor_state_dict"]["mlp.0.weight"].shape[1] == 2
     assert ppo["critic_state_dict"]["mlp.0.weight"].shape[1] == 2

@@ -133,6 +133,19 @@ class Config:
         "autograd (torch's, the same maths; benchmarks/sac_speed.py compares their speed)",
         _one_of(*BACKWARDS),
     )
+    n_step: int = _f(
+        1,
+        "critics' TD targets over n-step returns: up to n rewards of the episode, discounted, "
+        "then the bootstrap (uncorrected, as Rainbow and D4PG): the lift's reward reaches the "
+        "approach n times sooner; 1: the paper",
+        _count(1),
+    )
+    critic_layer_norm: bool = _f(
+        False,
+        "LayerNorm before each hidden ReLU of the critics (Ball et al. 2023): Q-values of "
+        "actions the data lacks stay bounded instead of running away; the update then uses "
+        "autograd (the hand-written backward has no LayerNorm); false: the paper",
+    )
     device: str = _f(
         "auto", "torch device: cpu, cuda, cuda:N or auto (cuda when available)", DEVICES
     )

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 
 from resprect_agent.config import Config, from_dict
-from resprect_agent.core.checkpoint import load_checkpoint
+from resprect_agent.core.checkpoint import Checkpoint
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.sac import resolve_device
 from resprect_agent.env_factory import EnvSpec, make_env
@@ -30,19 +30,19 @@ from resprect_agent.methods.base_policy import BasePolicy, check_spaces
 class TrainedPolicy:
     """The actor of a checkpoint written by ``python -m resprect_agent.train``."""
 
-    def __init__(self, contents: dict[str, Any], path: Path, device: torch.device) -> None:
+    def __init__(self, checkpoint: Checkpoint, path: Path, device: torch.device) -> None:
         self.path, self.device = path, device
-        self.method: str = contents["method"]
-        self.config: Config = from_dict(contents["config"], str(path))
-        self.env_spec = EnvSpec(**contents["env_spec"])
-        self._base = contents["base"]
-        self._actor = BasePolicy(contents, device)
+        self.method: str = checkpoint.method
+        self.config: Config = from_dict(checkpoint.config, str(path))
+        self.env_spec = EnvSpec(**checkpoint.env_spec)
+        self._base = checkpoint.base
+        self._actor = BasePolicy(checkpoint, device)
 
     @classmethod
     def load(cls, path: str | Path, device: str = "cpu") -> TrainedPolicy:
         """Read a checkpoint; a missing or corrupt file raises a one-line ``CheckpointError``."""
         path = Path(path)
-        return cls(load_checkpoint(path), path, resolve_device(device))
+        return cls(Checkpoint.load(path), path, resolve_device(device))
 
     def make_env(self, obj: str | None = None, max_episode_steps: int | None = None) -> gym.Env:
         """A new env as the policy was trained in: same id, features and wrapping.
@@ -60,7 +60,7 @@ class TrainedPolicy:
         env = method.wrap_env(make_env(spec, None, str(self.device)), ctx)
         flatten = ObsFlattener(env.observation_space)
         check_spaces(
-            self._actor.contents["spaces"], flatten, env.action_space, f"checkpoint {self.path}"
+            self._actor.record.spaces, flatten, env.action_space, f"checkpoint {self.path}"
         )
         return env
 

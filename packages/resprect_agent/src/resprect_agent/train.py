@@ -15,7 +15,6 @@ import shutil
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -34,14 +33,14 @@ from resprect_agent.config import (
     with_values,
 )
 from resprect_agent.core.checkpoint import (
-    AGENT_PARTS,
     LAST,
     PREVIOUS,
-    checkpoint_contents,
-    load_agent_state,
-    load_checkpoint,
+    BaseActor,
+    Checkpoint,
+    PPOCheckpoint,
+    Run,
+    Spaces,
     load_resumable,
-    save_checkpoint,
     set_rng_states,
 )
 from resprect_agent.core.evaluate import evaluate
@@ -52,7 +51,6 @@ from resprect_agent.core.sac import resolve_device, resolve_threads
 from resprect_agent.env_factory import FEATURES, EnvSpec, make_env
 from resprect_agent.errors import ConfigError, ResprectError
 from resprect_agent.methods import METHODS, Context, Method, get_method
-from resprect_agent.methods.base_policy import spaces_of
 from resprect_agent.methods.ppo import PPOMethod, train_ppo
 
 SHIPPED_README = "resprect_agent/bases/README.md"
@@ -173,16 +171,16 @@ def run_meta(
     spec: EnvSpec,
     flatten: ObsFlattener,
     env: gym.Env,
-    base_record: dict[str, Any] | None,
-) -> dict[str, Any]:
-    """The non-tensor part of a checkpoint: what was trained, how, on which spaces."""
-    return {
-        "method": method.name,
-        "config": to_dict(config),
-        "env_spec": spec.to_dict(),
-        "spaces": spaces_of(flatten, env.action_space),
-        "base": base_record,
-    }
+    base: BaseActor | None,
+) -> Run:
+    """What every checkpoint of the run records: what was trained, how, on which spaces."""
+    return Run(
+        method=method.name,
+        config=to_dict(config),
+        env_spec=spec.to_dict(),
+        spaces=Spaces.of(flatten, env.action_space),
+        base=base,
+    )
 
 
 def train(
@@ -203,19 +201,19 @@ def train(
         if note:
             print(note, file=sys.stderr)
     if resumed is not None:
-        if resumed["method"] != method.name:
+        if resumed.method != method.name:
             raise ConfigError(
-                f"{last} was written by method {resumed['method']!r}, not {method.name!r}"
+                f"{last} was written by method {resumed.method!r}, not {method.name!r}"
             )
-        config = from_dict(resumed["config"], str(last))
+        config = from_dict(resumed.config, str(last))
         if args.total_timesteps is not None:  # the one setting a resumed run may change
             config = with_values(config, {"total_timesteps": args.total_timesteps}, "--resume")
-        base = resumed["base"]
+        base = resumed.base
     else:
         config = resolve_config(args)
         if method.needs_base and args.base is None:
             print(f"no --base given: the shipped base {DEFAULT_BASE!r} ({SHIPPED_README})")
-        base = load_checkpoint(base_path(args.base or DEFAULT_BASE)) if method.needs_base else None
+        base = Checkpoint.load(base_path(args.base or DEFAULT_BASE)) if method.needs_base else None
     spec = EnvSpec(
         args.env, args.obj, args.max_episode_steps, args.features, args.weights,
         config.hand_frame_obs, config.ik_failure, config.grasp_planner, config.vgn_weights or None,
@@ -260,10 +258,11 @@ def train(
         evaluate_only(method, eval_env, ctx, MetricsLog(out, hparams))
         return out
     if isinstance(method, PPOMethod):  # rsl_rl's runner steps a vector env of its own
-        meta = run_meta(method, config, spec, ObsFlattener(env.observation_space), env, None)
+        assert resumed is None or isinstance(resumed, PPOCheckpoint)  # its method is ppo
+        run = run_meta(method, config, spec, ObsFlattener(env.observation_space), env, None)
         env.close()
-        log = MetricsLog(out, hparams, resume_step=resumed["progress"]["step"] if resumed else None)
-        train_ppo(out, ctx, spec, eval_env, log, meta, resumed, on_checkpoint)
+        log = MetricsLog(out, hparams, resume_step=resumed.step if resumed else None)
+        train_ppo(out, ctx, spec, eval_env, log, run, resumed, on_checkpoint)
         log.close()
         return out
     env.action_space.seed(args.seed)
@@ -273,18 +272,19 @@ def train(
     buffer = method.make_buffer(ctx, flatten.dim, env.action_space.shape[0])
     burn_in = config.critic_burn_in if method.needs_base else 0  # from a base's critics only
     trainer = Trainer(agent, env, buffer, flatten, config, burn_in)
-    meta = run_meta(
+    run = run_meta(
         method, config, spec, flatten, env, base if resumed else method.base_record(env, ctx)
     )
     wall = 0.0
     if resumed is not None:
-        load_agent_state(agent, resumed, AGENT_PARTS)
-        if resumed["buffer"] is not None:
-            buffer.load_state_dict(resumed["buffer"])
-        trainer.load_state_dict(resumed["progress"]["trainer"])
-        wall = resumed["progress"]["wall_time"]
+        assert isinstance(resumed, Checkpoint)  # a SAC method's (its method was checked)
+        resumed.load_agent(agent)
+        if resumed.buffer is not None:
+            buffer.load_state_dict(resumed.buffer)
+        trainer.load_state_dict(resumed.trainer)
+        wall = resumed.wall_time
         env.reset(seed=args.seed)  # creates the env's generator, then its saved state replaces it
-        set_rng_states(resumed["rng"], env)
+        set_rng_states(resumed.rng, env)
         print(f"resuming {out} at step {trainer.step} of {config.total_timesteps}")
     else:
         method.warm_start(agent, flatten, env, ctx)
@@ -292,9 +292,9 @@ def train(
         trainer.reset(seed=args.seed)
 
     def save(wall_time: float) -> None:
-        progress = {"trainer": trainer.state_dict(), "wall_time": wall_time}
         kept = buffer if config.save_buffer else None
-        save_checkpoint(last, checkpoint_contents(agent, kept, progress, env, meta), out / PREVIOUS)
+        checkpoint = Checkpoint.of(run, agent, kept, trainer.state_dict(), wall_time, env)
+        checkpoint.save(last, out / PREVIOUS)
         if on_checkpoint is not None:
             on_checkpoint(trainer.step, wall_time)
 

@@ -11,7 +11,12 @@ from resprect_agent.errors import CheckpointError, ConfigError
 
 
 class Batch(NamedTuple):
-    """A sampled minibatch; ``terminated`` excludes truncation so truncated steps bootstrap."""
+    """A sampled minibatch; ``terminated`` excludes truncation so truncated steps bootstrap.
+
+    With n-step returns, ``rewards`` are the discounted sums of up to n rewards, ``next_obs``
+    the observation after the last of them and ``horizon`` how many there are (the bootstrap's
+    discount is gamma ** horizon); ``horizon`` None: one step each.
+    """
 
     obs: torch.Tensor
     actions: torch.Tensor
@@ -19,6 +24,11 @@ class Batch(NamedTuple):
     next_obs: torch.Tensor
     terminated: torch.Tensor
     demos: int = 0  # the first ``demos`` rows are demonstration transitions
+    horizon: torch.Tensor | None = None
+
+    def discount(self, gamma: float) -> torch.Tensor | float:
+        """The bootstrap's discount of each row: gamma, or gamma ** horizon with n-step rows."""
+        return gamma if self.horizon is None else gamma**self.horizon
 
 
 class ReplayBuffer:
@@ -82,11 +92,40 @@ class ReplayBuffer:
         """Position of the obs of the oldest live transition."""
         return int(self._positions[(self._added - self._size) % self.capacity])
 
-    def sample(self, batch_size: int) -> Batch:
-        """A uniform minibatch (with replacement) drawn with torch's global RNG."""
+    def sample(self, batch_size: int, n_step: int = 1, gamma: float = 1.0) -> Batch:
+        """A uniform minibatch (with replacement) drawn with torch's global RNG; with
+        ``n_step`` > 1 each row's return runs up to n steps on in its episode (``n_step_rows``)."""
         if not self._size:
             raise ValueError("cannot sample an empty replay buffer; add transitions first")
-        return self._gather(torch.randint(0, self._size, (batch_size,), device=self.device))
+        ages = torch.randint(0, self._size, (batch_size,), device=self.device)
+        return self._gather(ages) if n_step == 1 else self.n_step_rows(ages, n_step, gamma)
+
+    def n_step_rows(self, ages: torch.Tensor, n_step: int, gamma: float) -> Batch:
+        """The transitions of these ages with their n-step returns: the rewards of the next
+        transitions of the same episode, discounted, up to ``n_step`` of them, to its end or to
+        the newest transition; a transition continues another when its obs slot follows it."""
+        j = torch.arange(n_step, device=self.device)
+        later = ages[:, None] + j  # (B, n): ages of the transitions that could follow
+        numbers = (later.clamp(max=self._size - 1) + (self._added - self._size)) % self.capacity
+        positions = self._device_positions[numbers]
+        start = positions[:, 0]
+        columns = self._rows[positions % self.slots, self.obs_dim + self.act_dim :]
+        rewards, terminated = columns[..., 0], columns[..., 1]
+        follows = (later < self._size) & (positions == start[:, None] + j)
+        follows[:, 1:] &= terminated[:, :-1] == 0
+        included = follows.cummin(1).values  # a step counts when every one before it does
+        steps = included.sum(1)
+        last = (steps - 1)[:, None]
+        rows = self._rows.index_select(0, torch.cat([start, start + steps]) % self.slots)
+        here, there = rows[: len(ages)], rows[len(ages) :]
+        return Batch(
+            here[:, : self.obs_dim],
+            here[:, self.obs_dim : self.obs_dim + self.act_dim],
+            (rewards * gamma**j * included).sum(1),
+            there[:, : self.obs_dim],
+            terminated.gather(1, last).squeeze(1),
+            horizon=steps.float(),
+        )
 
     def transitions(self) -> Batch:
         """Every live transition, oldest first."""

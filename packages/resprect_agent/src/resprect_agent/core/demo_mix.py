@@ -52,17 +52,18 @@ class DemonstrationMix:
         """Store one demonstration transition."""
         self.demos.add(obs, action, reward, next_obs, terminated)
 
-    def sample(self, batch_size: int) -> Batch:
+    def sample(self, batch_size: int, n_step: int = 1, gamma: float = 1.0) -> Batch:
         """``demo_share`` of the rows from the demonstrations (first), the rest online.
 
         Before the agent has stepped, the whole batch comes from the demonstrations.
         """
         n_demo = batch_size if not len(self.online) else round(batch_size * self.demo_share)
-        parts = [self.demos.sample(n_demo)]
+        parts = [self.demos.sample(n_demo, n_step, gamma)]
         if n_demo < batch_size:
-            parts.append(self.online.sample(batch_size - n_demo))
+            parts.append(self.online.sample(batch_size - n_demo, n_step, gamma))
         fields = (torch.cat(columns) for columns in zip(*(p[:5] for p in parts), strict=True))
-        return Batch(*fields, demos=n_demo)
+        horizon = None if n_step == 1 else torch.cat([p.horizon for p in parts])
+        return Batch(*fields, demos=n_demo, horizon=horizon)
 
     def state_dict(self) -> dict:
         """Both buffers' states."""

@@ -15,6 +15,7 @@ from typing import NamedTuple
 
 import torch
 from torch import nn
+from torch.nn import functional as F
 
 
 class Tape(NamedTuple):
@@ -30,10 +31,23 @@ def linears(module: nn.Module) -> list[nn.Linear]:
     return [m for m in module.modules() if isinstance(m, nn.Linear)]
 
 
+def norms(module: nn.Module) -> list[nn.LayerNorm]:
+    """The LayerNorm layers of a module, in order (one after each hidden Linear, or none)."""
+    return [m for m in module.modules() if isinstance(m, nn.LayerNorm)]
+
+
 def forward(
-    layers: Sequence[nn.Linear], x: torch.Tensor, dtype: torch.dtype, relu_out: bool = False
+    layers: Sequence[nn.Linear],
+    x: torch.Tensor,
+    dtype: torch.dtype,
+    relu_out: bool = False,
+    norms: Sequence[nn.LayerNorm] = (),
 ) -> tuple[torch.Tensor, Tape]:
-    """Linear layers with ReLU between them (and after the last with ``relu_out``); the tape."""
+    """Linear layers with ReLU between them (and after the last with ``relu_out``); the tape.
+
+    With ``norms`` (one per hidden layer), each hidden output is layer-normalised before its
+    ReLU; the tape then serves autograd only, ``backward`` has no LayerNorm.
+    """
     inputs, weights = [], []
     h = x.to(dtype)
     last = len(layers) - 1
@@ -42,6 +56,9 @@ def forward(
         inputs.append(h)
         weights.append(w)
         h = torch.addmm(layer.bias.to(dtype), h, w.t())
+        if norms and i < last:
+            norm = norms[i]
+            h = F.layer_norm(h, norm.normalized_shape, norm.weight.to(dtype), norm.bias.to(dtype))
         if i < last or relu_out:
             h.relu_()
     return h, Tape(inputs, weights, h)

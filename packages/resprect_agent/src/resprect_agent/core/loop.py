@@ -81,9 +81,8 @@ class Trainer:
         """SAC updates, or during ``critic_burn_in`` critic updates alone (the actor fixed)."""
         if self.step > self.critic_burn_in:
             return self.agent.train(self.buffer, gradient_steps)
-        batch_size = self.config.batch_size
         for _ in range(gradient_steps):
-            critic_loss = self.agent.evaluate_policy(self.buffer.sample(batch_size))
+            critic_loss = self.agent.evaluate_policy(self.agent.minibatch(self.buffer))
         return {"critic_loss": critic_loss}
 
     @property

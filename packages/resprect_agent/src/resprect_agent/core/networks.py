@@ -21,12 +21,16 @@ _HALF_LOG_2PI = 0.5 * math.log(2 * math.pi)
 _EPS = 1e-6  # inside the log of the tanh squash's Jacobian
 
 
-def mlp(in_dim: int, hidden_sizes: tuple[int, ...], out_dim: int) -> nn.Sequential:
-    """Linear layers with in-place ReLU between them; no activation on the output."""
+def mlp(
+    in_dim: int, hidden_sizes: tuple[int, ...], out_dim: int, layer_norm: bool = False
+) -> nn.Sequential:
+    """Linear layers with in-place ReLU between them (after a LayerNorm with ``layer_norm``);
+    no activation on the output."""
     sizes = (in_dim, *hidden_sizes)
     layers: list[nn.Module] = []
     for a, b in itertools.pairwise(sizes):
-        layers += [nn.Linear(a, b), nn.ReLU(inplace=True)]
+        norm = [nn.LayerNorm(b)] if layer_norm else []
+        layers += [nn.Linear(a, b), *norm, nn.ReLU(inplace=True)]
     layers.append(nn.Linear(sizes[-1], out_dim))
     return nn.Sequential(*layers)
 
@@ -140,13 +144,19 @@ class TwinCritic(nn.Module):
     """Twin Q networks on (critic observation, critic action); one module, one optimiser.
 
     Separate MLPs rather than a stacked batched-matmul ensemble: on CPU, two matrix products
-    beat one batched product of the same size (benchmarks/sac_speed.py).
+    beat one batched product of the same size (benchmarks/sac_speed.py). With ``layer_norm``
+    each hidden layer is normalised before its ReLU (Ball et al. 2023: it bounds the Q-values
+    that actions outside the data extrapolate to); the backward is then autograd's.
     """
 
-    def __init__(self, in_dim: int, hidden: tuple[int, ...], n: int = 2) -> None:
+    def __init__(
+        self, in_dim: int, hidden: tuple[int, ...], n: int = 2, layer_norm: bool = False
+    ) -> None:
         super().__init__()
-        self.members = nn.ModuleList(mlp(in_dim, hidden, 1) for _ in range(n))
+        self.members = nn.ModuleList(mlp(in_dim, hidden, 1, layer_norm) for _ in range(n))
+        self.layer_norm = layer_norm
         self._layers = [dense.linears(m) for m in self.members]
+        self._norms = [dense.norms(m) for m in self.members]
 
     @torch.no_grad()
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -157,7 +167,10 @@ class TwinCritic(nn.Module):
         self, x: torch.Tensor, dtype: torch.dtype = torch.float32
     ) -> tuple[torch.Tensor, list[dense.Tape]]:
         """Q-values (n, B) in float32 and each member's tape."""
-        tapes = [dense.forward(layers, x, dtype)[1] for layers in self._layers]
+        tapes = [
+            dense.forward(layers, x, dtype, norms=norms)[1]
+            for layers, norms in zip(self._layers, self._norms, strict=True)
+        ]
         return torch.cat([t.output for t in tapes], dim=1).t().float(), tapes
 
     def backward_params(self, tapes: list[dense.Tape], grad_q: torch.Tensor) -> None:

@@ -134,7 +134,8 @@ class SAC:
         act_dim = low.numel()
         hidden = tuple(config.hidden_sizes)
         self.actor = Actor(obs_dim, low, high, hidden).to(device)
-        self.critic = TwinCritic(self.critic_inputs.obs_dim(obs_dim) + act_dim, hidden).to(device)
+        critic_in = self.critic_inputs.obs_dim(obs_dim) + act_dim
+        self.critic = TwinCritic(critic_in, hidden, layer_norm=config.critic_layer_norm).to(device)
         self.critic_target = copy.deepcopy(self.critic).requires_grad_(False)
         # (targets, critics) and the actor loss's parameters as tensor lists; load_state_dict
         # and the checkpoint loader copy in place, so they stay valid
@@ -177,7 +178,7 @@ class SAC:
 
     def update(self, batch: Batch) -> dict[str, torch.Tensor]:
         """One gradient step of critics, actor and alpha, then polyak-average the targets."""
-        if self.config.backward == "autograd":
+        if self.config.backward == "autograd" or self.critic.layer_norm:
             return sac_autograd.update(self, batch)
         return self._manual_update(batch)
 
@@ -197,7 +198,8 @@ class SAC:
         (next_action, action), (next_log_prob, log_prob) = actions.split(n), log_probs.split(n)
         next_q, _ = self.critic_target.q(self.critic_inputs(batch.next_obs, next_action), dtype)
         soft_next = next_q.min(0).values - alpha * next_log_prob
-        target = batch.rewards + self.config.gamma * (1 - batch.terminated) * soft_next
+        discount = batch.discount(self.config.gamma)
+        target = batch.rewards + discount * (1 - batch.terminated) * soft_next
 
         # critic loss: the sum over the critics of each one's mean squared TD error
         q, tapes = self.critic.q(self.critic_inputs(batch.obs, batch.actions), dtype)
@@ -282,9 +284,15 @@ class SAC:
         torch._foreach_lerp_(self._polyak_pairs[0], self._polyak_pairs[1], self.config.tau)
         return critic_loss.detach()
 
+    def minibatch(self, buffer: ReplayBuffer, size: int | None = None) -> Batch:
+        """A minibatch of the buffer (``batch_size`` rows by default) with the config's n-step
+        returns."""
+        size = self.config.batch_size if size is None else size
+        return buffer.sample(size, self.config.n_step, self.config.gamma)
+
     def train(self, buffer: ReplayBuffer, gradient_steps: int) -> dict[str, torch.Tensor]:
         """``gradient_steps`` updates on minibatches of the buffer; the last step's losses."""
         losses: dict[str, torch.Tensor] = {}
         for _ in range(gradient_steps):
-            losses = self.update(buffer.sample(self.config.batch_size))
+            losses = self.update(self.minibatch(buffer))
         return losses

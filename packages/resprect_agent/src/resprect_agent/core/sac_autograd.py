@@ -28,7 +28,8 @@ def critic_step(agent: SAC, batch: Batch):
     with torch.no_grad():
         next_q, _ = agent.critic_target.q(inputs(batch.next_obs, next_action), dtype)
         soft_next = next_q.min(0).values - alpha * next_log_prob
-        target = batch.rewards + config.gamma * (1 - batch.terminated) * soft_next
+        discount = batch.discount(config.gamma)
+        target = batch.rewards + discount * (1 - batch.terminated) * soft_next
 
     q, _ = agent.critic.q(inputs(batch.obs, batch.actions), dtype)
     critic_loss = (q - target).square().mean(1).sum()

@@ -11,6 +11,7 @@ import torch
 
 from resprect_agent.config import Config
 from resprect_agent.core.buffer import ReplayBuffer
+from resprect_agent.core.checkpoint import Base, BaseActor
 from resprect_agent.core.evaluate import Policy
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.loop import Trainer
@@ -26,7 +27,7 @@ class Context:
     device: torch.device
     seed: int
     make_env: Callable[[str | None], gym.Env]  # object name (None: the run's --obj) -> a new env
-    base: dict[str, Any] | None = None  # the base checkpoint's contents, for methods that need one
+    base: Base | None = None  # the base policy (a fresh run's: the whole base checkpoint)
     progress: bool = False  # show progress bars of long work before training (--no-progress)
 
 
@@ -37,14 +38,22 @@ def new_agent(flatten: ObsFlattener, env: gym.Env, ctx: Context, **critic_inputs
 
 
 def require_same_networks(ctx: Context, what: str) -> None:
-    """Raise when the base checkpoint's hidden sizes differ from the run's config."""
+    """Raise when the base checkpoint's hidden sizes or critic LayerNorm differ from the run's
+    config (its networks are loaded into the run's)."""
     assert ctx.base is not None
-    base_hidden = tuple(ctx.base["config"]["hidden_sizes"])
+    base_hidden = ctx.base.hidden_sizes
     if base_hidden != tuple(ctx.config.hidden_sizes):
         sizes = ",".join(map(str, base_hidden))
         raise ConfigError(
             f"{what} needs the base checkpoint's hidden_sizes {base_hidden}, the config has "
             f"{tuple(ctx.config.hidden_sizes)}; add --set hidden_sizes={sizes}"
+        )
+    base_norm = bool(ctx.base.config.get("critic_layer_norm", False))  # older files: none
+    if base_norm != ctx.config.critic_layer_norm:
+        raise ConfigError(
+            f"{what} loads the base's critics, which have critic_layer_norm={base_norm}, the "
+            f"config has {ctx.config.critic_layer_norm}; add --set "
+            f"critic_layer_norm={str(base_norm).lower()} or use a base trained with it"
         )
 
 
@@ -80,6 +89,6 @@ class Method:
         """(policy, on_reset) of an evaluation-only method."""
         raise NotImplementedError(f"method {self.name} trains; it has no fixed evaluation policy")
 
-    def base_record(self, env: gym.Env, ctx: Context) -> dict[str, Any] | None:
+    def base_record(self, env: gym.Env, ctx: Context) -> BaseActor | None:
         """The frozen base policy a checkpoint of this method must carry (None: no base)."""
         return None

@@ -8,39 +8,27 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from resprect_agent.core.checkpoint import Base, BaseActor, Spaces
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.networks import Actor
 from resprect_agent.errors import SpaceMismatchError
 
 
-def spaces_of(flatten: ObsFlattener, action_space: gym.spaces.Box) -> dict[str, Any]:
-    """The observation layout and action bounds a checkpoint records."""
-    return {
-        "obs": flatten.describe(),
-        "action_low": action_space.low.tolist(),
-        "action_high": action_space.high.tolist(),
-    }
-
-
 def check_spaces(
-    recorded: dict[str, Any], flatten: ObsFlattener, action_space: gym.spaces.Box, what: str
+    recorded: Spaces, flatten: ObsFlattener, action_space: gym.spaces.Box, what: str
 ) -> None:
     """Raise a one-line error when a checkpoint's spaces differ from the env's."""
-    mine = spaces_of(flatten, action_space)
-    if recorded["obs"] != mine["obs"]:
+    mine = Spaces.of(flatten, action_space)
+    if recorded.obs != mine.obs:
         hint = ""
-        if ("center_in_hand" in recorded["obs"]) != ("center_in_hand" in mine["obs"]):
-            hint = f"; add --set hand_frame_obs={'center_in_hand' in recorded['obs']} as it was"
+        if ("center_in_hand" in recorded.obs) != ("center_in_hand" in mine.obs):
+            hint = f"; add --set hand_frame_obs={'center_in_hand' in recorded.obs} as it was"
         raise SpaceMismatchError(
-            f"{what}: observation space {recorded['obs']} does not match the env's "
-            f"{mine['obs']}{hint}"
+            f"{what}: observation space {recorded.obs} does not match the env's {mine.obs}{hint}"
         )
-    if (recorded["action_low"], recorded["action_high"]) != (
-        mine["action_low"],
-        mine["action_high"],
-    ):
+    if (recorded.action_low, recorded.action_high) != (mine.action_low, mine.action_high):
         raise SpaceMismatchError(
-            f"{what}: action space of size {len(recorded['action_low'])} does not match the env's "
+            f"{what}: action space of size {len(recorded.action_low)} does not match the env's "
             f"{action_space} (bounds differ)"
         )
 
@@ -48,23 +36,22 @@ def check_spaces(
 class BasePolicy:
     """The deterministic action of a checkpoint's actor; no gradient ever reaches it."""
 
-    def __init__(self, contents: dict[str, Any], device: torch.device) -> None:
-        spaces = contents["spaces"]
+    def __init__(self, base: Base, device: torch.device) -> None:
+        spaces = base.spaces
         self.flatten = ObsFlattener(
             gym.spaces.Dict(
-                {k: gym.spaces.Box(-np.inf, np.inf, tuple(s)) for k, s in spaces["obs"].items()}
+                {k: gym.spaces.Box(-np.inf, np.inf, tuple(s)) for k, s in spaces.obs.items()}
             )
-            if "" not in spaces["obs"]
-            else gym.spaces.Box(-np.inf, np.inf, tuple(spaces["obs"][""]))
+            if "" not in spaces.obs
+            else gym.spaces.Box(-np.inf, np.inf, tuple(spaces.obs[""]))
         )
-        low = torch.tensor(spaces["action_low"])
-        high = torch.tensor(spaces["action_high"])
-        hidden = tuple(contents["config"]["hidden_sizes"])
-        self.actor = Actor(self.flatten.dim, low, high, hidden).to(device)
-        self.actor.load_state_dict(contents["actor"])
+        low = torch.tensor(spaces.action_low)
+        high = torch.tensor(spaces.action_high)
+        self.actor = Actor(self.flatten.dim, low, high, base.hidden_sizes).to(device)
+        self.actor.load_state_dict(base.actor)
         self.actor.requires_grad_(False).eval()
         self.device = device
-        self.contents = {k: contents[k] for k in ("actor", "config", "spaces")}
+        self.record = BaseActor(actor=base.actor, config=base.config, spaces=spaces)
 
     def __call__(self, obs: Any) -> np.ndarray:
         """The base action (the actor's mean) for one env observation."""
@@ -78,9 +65,9 @@ class BasePolicy:
         return (mean if deterministic else sample)[0].cpu().numpy()
 
 
-def base_policy_for(env: gym.Env, contents: dict[str, Any], device: torch.device) -> BasePolicy:
+def base_policy_for(env: gym.Env, base: Base, device: torch.device) -> BasePolicy:
     """The frozen base policy of a base checkpoint, after checking it fits `env`'s spaces."""
     check_spaces(
-        contents["spaces"], ObsFlattener(env.observation_space), env.action_space, "base checkpoint"
+        base.spaces, ObsFlattener(env.observation_space), env.action_space, "base checkpoint"
     )
-    return BasePolicy(contents, device)
+    return BasePolicy(base, device)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-from resprect_agent.core.checkpoint import AGENT_PARTS, load_agent_state
+from resprect_agent.core.checkpoint import TRAINED_PARTS, Checkpoint
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.sac import SAC
 from resprect_agent.methods.base import Context, Method, require_same_networks
@@ -19,7 +19,7 @@ class FinetuneMethod(Method):
 
     def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
         """Copy the base agent (networks, targets, optimisers, alpha); update counter restarts."""
-        assert ctx.base is not None
-        check_spaces(ctx.base["spaces"], flatten, env.action_space, "base checkpoint")
+        assert isinstance(ctx.base, Checkpoint)  # a fresh run's: the whole base checkpoint
+        check_spaces(ctx.base.spaces, flatten, env.action_space, "base checkpoint")
         require_same_networks(ctx, "finetune")
-        load_agent_state(agent, ctx.base, tuple(p for p in AGENT_PARTS if p != "updates"))
+        ctx.base.load_agent(agent, TRAINED_PARTS)

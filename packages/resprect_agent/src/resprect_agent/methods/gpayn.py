@@ -80,8 +80,8 @@ class GPAYNMethod(Method):
             if terminated or truncated:
                 obs, _ = env.reset()
                 policy.reset(env)
-        agent, size = trainer.agent, cfg.batch_size
+        agent = trainer.agent
         for _ in steps(cfg.gpayn_pretrain_steps, "cloning", "update"):
-            agent.clone(buffer.sample(size))
+            agent.clone(buffer.sample(cfg.batch_size))
         for _ in steps(cfg.gpayn_pretrain_steps, "critic pre-training", "update"):
-            agent.evaluate_policy(buffer.sample(size))
+            agent.evaluate_policy(agent.minibatch(buffer))

@@ -26,11 +26,12 @@ from tqdm import tqdm
 
 from resprect_agent.config import Config
 from resprect_agent.core.checkpoint import (
-    FORMAT,
     LAST,
+    PPO_METHOD,
     PREVIOUS,
+    PPOCheckpoint,
+    Run,
     rng_states,
-    save_checkpoint,
     set_rng_states,
 )
 from resprect_agent.core.evaluate import end_shares, evaluate
@@ -43,7 +44,7 @@ from resprect_agent.methods.base import Context, Method
 class PPOMethod(Method):
     """rsl_rl's PPO from scratch; ``train_ppo`` runs it (``Method``'s SAC parts go unused)."""
 
-    name = "ppo"
+    name = PPO_METHOD
 
     def check_installed(self) -> None:
         """rsl-rl-lib (the ``ppo`` extra) must import."""
@@ -145,8 +146,8 @@ def train_ppo(
     spec: EnvSpec,
     eval_env: gym.Env,
     log: MetricsLog,
-    meta: dict[str, Any],
-    resumed: dict[str, Any] | None,
+    run: Run,
+    resumed: PPOCheckpoint | None,
     on_checkpoint: Callable[[int, float], None] | None = None,
 ) -> None:
     """Train to ``total_timesteps`` in whole rollouts: evaluate every ``eval_every`` env steps,
@@ -158,7 +159,7 @@ def train_ppo(
     cfg, device = ctx.config, ctx.device
     privileged = cfg.ppo_privileged_critic and spec.id.startswith("ICubGrasp")
     train_spec = dataclasses.replace(spec, privileged=privileged)  # eval_env: never the pose
-    step = resumed["progress"]["step"] if resumed else 0
+    step = resumed.step if resumed else 0
     vec = RslVecEnv(
         make_vector_env(train_spec, cfg, str(device)),
         ctx.seed + step,
@@ -171,11 +172,10 @@ def train_ppo(
     stride = vec.num_envs * cfg.ppo_steps_per_env
     wall = 0.0
     if resumed is not None:
-        runner.alg.load(resumed["ppo"], None, strict=True)
-        progress = resumed["progress"]
-        wall, vec.episodes = progress["wall_time"], progress["episodes"]
-        vec.recent.extend(EpisodeEnd(*episode) for episode in progress["recent"])
-        set_rng_states(resumed["rng"], None)
+        runner.alg.load(resumed.ppo, None, strict=True)
+        wall, vec.episodes = resumed.wall_time, resumed.episodes
+        vec.recent.extend(EpisodeEnd(*episode) for episode in resumed.recent)
+        set_rng_states(resumed.rng, None)
         print(f"resuming {out} at step {step} of {cfg.total_timesteps}")
     else:
         rollouts = -(-cfg.total_timesteps // stride)
@@ -197,20 +197,16 @@ def train_ppo(
 
     def save(wall_time: float) -> None:
         """Write the checkpoint of the run as it stands (rsl_rl's ``alg.save()`` under ppo)."""
-        progress = {
-            "step": step,
-            "episodes": vec.episodes,
-            "recent": [list(e) for e in vec.recent],
-            "wall_time": wall_time,
-        }
-        contents = {
-            "format": FORMAT,
-            **meta,
-            "ppo": runner.alg.save(),
-            "progress": progress,
-            "rng": rng_states(None),
-        }
-        save_checkpoint(out / LAST, contents, out / PREVIOUS)
+        checkpoint = PPOCheckpoint(
+            **run.kwargs(),
+            ppo=runner.alg.save(),
+            step=step,
+            episodes=vec.episodes,
+            recent=[list(e) for e in vec.recent],
+            wall_time=wall_time,
+            rng=rng_states(None),
+        )
+        checkpoint.save(out / LAST, out / PREVIOUS)
         if on_checkpoint is not None:
             on_checkpoint(step, wall_time)
 

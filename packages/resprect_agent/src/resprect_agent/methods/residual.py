@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import gymnasium as gym
 
+from resprect_agent.core.checkpoint import BaseActor
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.sac import SAC
 from resprect_agent.methods.base import Context, Method, new_agent
@@ -35,6 +34,6 @@ class ResidualMethod(Method):
         if ctx.config.residual_init_std:
             agent.actor.set_constant(ctx.config.residual_init_std)
 
-    def base_record(self, env: gym.Env, ctx: Context) -> dict[str, Any] | None:
+    def base_record(self, env: gym.Env, ctx: Context) -> BaseActor | None:
         """The frozen base actor, so the checkpoint is evaluable on its own."""
-        return env.base.contents
+        return env.base.record

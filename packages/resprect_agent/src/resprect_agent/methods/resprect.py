@@ -7,7 +7,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from resprect_agent.core.checkpoint import load_agent_state
+from resprect_agent.core.checkpoint import CRITIC_PARTS, Checkpoint
 from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.sac import SAC
 from resprect_agent.methods.base import Context, new_agent, require_same_networks
@@ -36,8 +36,8 @@ class ResprectMethod(ResidualMethod):
     def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
         """Critics, target critics and critic optimiser from the base; actor random (or constant,
         ``residual_init_std``); alpha reset."""
-        assert ctx.base is not None
+        assert isinstance(ctx.base, Checkpoint)  # a fresh run's: the whole base checkpoint
         require_same_networks(ctx, "resprect")
         super().warm_start(agent, flatten, env, ctx)
-        load_agent_state(agent, ctx.base, ("critic", "critic_target", "critic_optimizer"))
+        ctx.base.load_agent(agent, CRITIC_PARTS)
         agent.reset_entropy()
