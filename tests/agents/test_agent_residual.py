@@ -213,8 +213,5 @@ def test_a_base_without_critic_layer_norm_is_refused(method, base_checkpoint) ->
     base = load_checkpoint(base_checkpoint)
     config = from_dict({**base.config, "critic_layer_norm": True}, "test")
     ctx = Context(config, CPU, 0, lambda obj: gym.make(DICT_PENDULUM), base)
-    m = get_method(method)
-    env = m.wrap_env(gym.make(DICT_PENDULUM), ctx)
-    flatten = ObsFlattener(env.observation_space)
     with pytest.raises(ConfigError, match=r"critic_layer_norm=False, the config has True; add"):
-        m.warm_start(m.make_agent(flatten, env, ctx), flatten, env, ctx)
+        get_method(method).check_base(ctx)

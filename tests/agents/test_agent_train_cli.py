@@ -296,6 +296,26 @@ def test_a_value_out_of_range_exits_2_with_one_line_and_no_folder(tmp_path, flag
     assert main([*args, "--total-timesteps", "50"]) == 0  # nothing left behind blocks the rerun
 
 
+@pytest.mark.parametrize("method", ["resprect", "finetune"])
+def test_a_base_that_does_not_fit_exits_2_with_one_line_and_no_folder(
+    tmp_path,
+    base_checkpoint,  # noqa: F811
+    method,
+    capsys,
+):
+    from resprect_agent.train import main
+
+    out = tmp_path / "run"
+    args = ["--method", method, "--env", DICT_PENDULUM, "--out", str(out), *TINY]
+    args += ["--base", str(base_checkpoint), "--set", "hidden_sizes=32,32"]
+    args += ["--total-timesteps", "50"]
+    code = main([*args, "--set", "critic_layer_norm=true"])
+    err = capsys.readouterr().err
+    assert code == 2 and "critic_layer_norm=False, the config has True" in err, err
+    assert err.count("\n") == 1 and not out.exists()
+    assert main(args) == 0  # nothing left behind blocks the rerun
+
+
 @pytest.mark.skipif(torch.cuda.is_available(), reason="needs a machine without a CUDA GPU")
 def test_a_cuda_device_without_a_gpu_exits_2_before_any_folder(tmp_path, capsys) -> None:
     out = tmp_path / "run"

@@ -240,6 +240,8 @@ def train(
     )
     eval_env = method.wrap_env(make_env(spec, None, str(device)), ctx)
     env = method.wrap_env(make_env(spec, None, str(device)), ctx) if method.trains else None
+    if resumed is None:
+        method.check_base(ctx)
     # the folder is written only now that the config, base and envs are known to be good
     if args.overwrite and out.is_dir():
         shutil.rmtree(out)

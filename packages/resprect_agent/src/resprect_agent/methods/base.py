@@ -79,6 +79,10 @@ class Method:
         """The empty replay buffer of a run."""
         return ReplayBuffer(ctx.config.buffer_size, obs_dim, act_dim, ctx.device)
 
+    def check_base(self, ctx: Context) -> None:
+        """Raise a one-line error when a fresh run's base cannot be loaded into its networks
+        (called before the run folder is written; nothing to check here)."""
+
     def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
         """Initialise a fresh run's agent from the base (nothing here; skipped on resume)."""
 

@@ -17,9 +17,12 @@ class FinetuneMethod(Method):
     name = "finetune"
     needs_base = True
 
+    def check_base(self, ctx: Context) -> None:
+        """The base's networks fit the run's (``require_same_networks``)."""
+        require_same_networks(ctx, "finetune")
+
     def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
         """Copy the base agent (networks, targets, optimisers, alpha); update counter restarts."""
         assert isinstance(ctx.base, Checkpoint)  # a fresh run's: the whole base checkpoint
         check_spaces(ctx.base.spaces, flatten, env.action_space, "base checkpoint")
-        require_same_networks(ctx, "finetune")
         ctx.base.load_agent(agent, TRAINED_PARTS)

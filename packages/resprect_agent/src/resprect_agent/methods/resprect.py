@@ -33,11 +33,14 @@ class ResprectMethod(ResidualMethod):
             residual=True,
         )
 
+    def check_base(self, ctx: Context) -> None:
+        """The base's critics fit the run's (``require_same_networks``)."""
+        require_same_networks(ctx, "resprect")
+
     def warm_start(self, agent: SAC, flatten: ObsFlattener, env: gym.Env, ctx: Context) -> None:
         """Critics, target critics and critic optimiser from the base; actor random (or constant,
         ``residual_init_std``); alpha reset."""
         assert isinstance(ctx.base, Checkpoint)  # a fresh run's: the whole base checkpoint
-        require_same_networks(ctx, "resprect")
         super().warm_start(agent, flatten, env, ctx)
         ctx.base.load_agent(agent, CRITIC_PARTS)
         agent.reset_entropy()
