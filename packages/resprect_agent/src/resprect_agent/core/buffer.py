@@ -116,8 +116,7 @@ class ReplayBuffer:
         included = follows.cummin(1).values  # a step counts when every one before it does
         steps = included.sum(1)
         last = (steps - 1)[:, None]
-        rows = self._rows.index_select(0, torch.cat([start, start + steps]) % self.slots)
-        here, there = rows[: len(ages)], rows[len(ages) :]
+        here, there = self._slot_rows(start, steps)
         return Batch(
             here[:, : self.obs_dim],
             here[:, self.obs_dim : self.obs_dim + self.act_dim],
@@ -135,12 +134,19 @@ class ReplayBuffer:
         """The transitions of these ages (0: the oldest), obs and next_obs rows in one gather."""
         numbers = (ages + (self._added - self._size)) % self.capacity
         start = self._device_positions.index_select(0, numbers)
-        rows = self._rows.index_select(0, torch.cat([start, start + 1]) % self.slots)
-        here, there = rows[: len(ages)], rows[len(ages) :]
+        here, there = self._slot_rows(start, 1)
         obs, actions, rewards, terminated = here.split((self.obs_dim, self.act_dim, 1, 1), dim=1)
         return Batch(
             obs, actions, rewards.squeeze(1), there[:, : self.obs_dim], terminated.squeeze(1)
         )
+
+    def _slot_rows(
+        self, start: torch.Tensor, ahead: torch.Tensor | int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The rows of slots ``start`` (a transition's obs) and ``start + ahead`` (the next obs
+        it bootstraps from), in one gather."""
+        rows = self._rows.index_select(0, torch.cat([start, start + ahead]) % self.slots)
+        return rows[: len(start)], rows[len(start) :]
 
     def state_dict(self) -> dict:
         """The live transitions' positions and the rows of the slots they span, oldest first."""
