@@ -204,7 +204,8 @@ def test_an_unknown_backward_is_a_one_line_error() -> None:
         Config(hidden_sizes=(8,), backward="jax")  # before any SAC is made
 
 
-def test_fused_adam_steps_like_torch_adam_and_after_reloading() -> None:
+@pytest.mark.parametrize("unhooked", [False, True])
+def test_fused_adam_steps_like_torch_adam_and_after_reloading(unhooked: bool) -> None:
     torch.manual_seed(0)
     a, b = torch.nn.Linear(6, 4), torch.nn.Linear(6, 4)
     b.load_state_dict(a.state_dict())
@@ -214,12 +215,26 @@ def test_fused_adam_steps_like_torch_adam_and_after_reloading() -> None:
         for net, opt in ((a, mine), (b, theirs)):
             opt.zero_grad()
             net(x).square().sum().backward()
-            opt.step()
+            (mine.step_unhooked if unhooked and opt is mine else opt.step)()
         if step == 2:  # a reload replaces the state tensors the fast path holds
             mine.load_state_dict(copy.deepcopy(mine.state_dict()))
         for p, q in zip(a.parameters(), b.parameters(), strict=True):
             torch.testing.assert_close(p, q, rtol=1e-6, atol=1e-7)
     assert mine.state_dict()["state"][0]["step"] == theirs.state_dict()["state"][0]["step"] == 6
+
+
+def test_fused_adam_step_unhooked_skips_torch_step_hooks_and_step_keeps_them() -> None:
+    net = torch.nn.Linear(3, 2)
+    net(torch.ones(1, 3)).sum().backward()
+    opt, calls = FusedAdam(net.parameters(), lr=1e-2), []
+    opt.register_step_post_hook(lambda *_: calls.append("hook"))
+    opt.step()  # the first step is torch's own
+    seen = len(calls)
+    opt.step_unhooked()
+    assert len(calls) == seen
+    opt.step()
+    assert len(calls) == seen + 1
+    assert opt.state_dict()["state"][0]["step"] == 3
 
 
 @pytest.mark.parametrize("backward", ["manual", "autograd"])

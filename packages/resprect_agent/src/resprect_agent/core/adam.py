@@ -3,7 +3,9 @@
 ``torch.optim.Adam.step`` regathers and regroups its tensors on every call, which costs more than
 the fused kernel itself for networks of SAC's size (~0.3 ms a step on CPU, three optimisers per
 update). After the first step this class keeps the tensor lists and calls the kernel directly;
-state dicts are torch's own, so checkpoints and warm starts see a plain Adam.
+state dicts are torch's own, so checkpoints and warm starts see a plain Adam. ``step_unhooked``
+also skips the wrapper torch puts around every optimiser's ``step`` (a profiler range and the
+step-hook loops, ~0.1 ms a call on CPU).
 """
 
 from __future__ import annotations
@@ -31,8 +33,19 @@ class FusedAdam(torch.optim.Adam):
     @torch.no_grad()
     def step(self, closure=None) -> None:
         """One Adam step of every parameter (each must have a gradient)."""
-        if closure is not None or self._lists is None:
+        if closure is not None:
             super().step(closure)
+            self._lists = self._gather()
+            return
+        self.step_unhooked()
+
+    @torch.no_grad()
+    def step_unhooked(self) -> None:
+        """``step()`` outside torch's wrapper: after the first step (torch's own), hooks
+        registered with ``register_step_pre_hook`` / ``_post_hook`` are not called (the SAC
+        update registers none)."""
+        if self._lists is None:
+            super().step()
             self._lists = self._gather()
             return
         params, exp_avgs, exp_avg_sqs, steps = self._lists

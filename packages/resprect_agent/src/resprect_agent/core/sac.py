@@ -67,6 +67,14 @@ def resolve_threads(
     return min(cores, int(omp)) if omp.isdigit() and int(omp) > 0 else cores
 
 
+def _step(optimizer: torch.optim.Optimizer) -> None:
+    """``optimizer.step()``, past torch's per-call wrapper where it allows (``FusedAdam``)."""
+    if isinstance(optimizer, FusedAdam):
+        optimizer.step_unhooked()
+    else:
+        optimizer.step()
+
+
 class CriticInputs:
     """Maps (flat observation, actor action) to the critics' input vector."""
 
@@ -206,7 +214,7 @@ class SAC:
         td = q - target
         critic_loss = td.square().mean(1).sum()
         self.critic.backward_params(tapes, td * (2.0 / n))
-        self.critic_optimizer.step()
+        _step(self.critic_optimizer)
 
         # actor loss: mean(alpha log_prob - min Q(s, a~pi)) through the just-updated critics;
         # alpha loss: -mean(log_alpha (log_prob + target entropy))
@@ -222,8 +230,8 @@ class SAC:
         entropy_gap = log_prob.mean() + self.target_entropy
         self.log_alpha.grad = -entropy_gap
         alpha_loss = -self.log_alpha * entropy_gap
-        self.actor_optimizer.step()
-        self.alpha_optimizer.step()
+        _step(self.actor_optimizer)
+        _step(self.alpha_optimizer)
 
         torch._foreach_lerp_(self._polyak_pairs[0], self._polyak_pairs[1], self.config.tau)
         self.updates += 1
