@@ -76,6 +76,9 @@ def metrics(run: Path) -> list[dict[str, str]]:
         ('methods = ["sac"]\n[resources]\ncpus = 1\n[set]\ntorch_threads = 2\n', "torch_threads"),
         ('methods = ["resprect"]\nbase = "nosuch_base"\n', "base 'nosuch_base'"),
         ('methods = ["sac"]\nreference = "gpayn"\n', "reference 'gpayn'"),
+        ('methods = ["sac"]\n[method_set.gpayn]\ngamma = 0.9\n', "'gpayn' is not one of the"),
+        ('methods = ["sac"]\n[method_set.sac]\nlearning_rat = 0.1\n', "'learning_rat'"),
+        ('methods = ["sac"]\n[method_set]\nsac = 3\n', "[method_set.sac]: must be a table"),
     ],
 )
 def test_bad_grid_file_is_one_line_naming_the_key(tmp_path, capsys, body, named) -> None:
@@ -84,6 +87,18 @@ def test_bad_grid_file_is_one_line_naming_the_key(tmp_path, capsys, body, named)
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and str(path) in err and named in err and "\n" not in err
     assert not (tmp_path / "bad").exists()  # nothing started
+
+
+def test_method_set_changes_only_that_methods_trials(tmp_path) -> None:
+    from resprect_agent.grid.spec import load_grid
+    from resprect_agent.grid.trials import expand
+
+    body = 'methods = ["sac", "gpayn"]\nseeds = [0, 1]\n[set]\ngamma = 0.9\ntotal_timesteps = 600\n'
+    body += "[method_set.gpayn]\ntotal_timesteps = 1800\n"
+    trials = expand(load_grid(grid_file(tmp_path, "g", body)))
+    steps = {(t.method, t.seed): t.values["total_timesteps"] for t in trials}
+    assert steps == {("sac", 0): 600, ("sac", 1): 600, ("gpayn", 0): 1800, ("gpayn", 1): 1800}
+    assert all(t.values["gamma"] == 0.9 for t in trials)  # [set] still applies to both
 
 
 def test_unknown_object_is_one_line(tmp_path, capsys) -> None:
@@ -206,14 +221,14 @@ def test_report_has_a_panel_per_planner_and_the_speed_up(tmp_path, capsys) -> No
     ]
     report = tmp_path / "report"
     args = [*map(str, runs), "--out", str(tmp_path / "c.png"), "--report", str(report)]
-    assert compare(args) == 0
+    assert compare([*args, "--reach", "0.3"]) == 0
     with (report / "steps_to_level.csv").open() as f:
         table = [row[2:] for row in csv.reader(f)][1:]  # method, runs, final, reaches, speed-up
-    assert table == [
-        ["gpayn", "2", "0.500", "3000", "1.00x"],
-        ["resprect", "1", "1.000", "1000", "3.00x"],
-        ["resprect", "1", "0.200", "never", "-"],
-        ["pretrained", "1", "0.700", "fixed", "-"],
+    assert table == [  # then the step reaching gpayn's final (0.5, at 3000) and the speed-up
+        ["gpayn", "2", "0.500", "2000", "1.00x", "3000", "1.00x"],
+        ["resprect", "1", "1.000", "1000", "2.00x", "1000", "3.00x"],
+        ["resprect", "1", "0.200", "never", "-", "-", "-"],  # the vgn panel has no gpayn
+        ["pretrained", "1", "0.700", "fixed", "-", "fixed", "-"],
     ]
     with (report / "curves.csv").open() as f:
         curves = list(csv.DictReader(f))

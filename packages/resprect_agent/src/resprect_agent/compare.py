@@ -227,19 +227,32 @@ def steps_to_level(
     cells: dict[tuple[str, str], list[Group]], metric: str, reach: float, reference: str
 ) -> list[list[str]]:
     """Per panel and method: runs, final mean, the first step whose mean reaches ``reach``,
-    and the speed-up over ``reference`` (its steps divided by the method's); evaluation-only
-    methods are a level (``fixed``), ``never`` where the level is not reached."""
+    and the speed-up over ``reference`` (its steps divided by the method's); then the same
+    against the reference's own final mean (the paper's claim: RESPRECT reaches G-PAYN's final
+    success in fewer steps), the reference's steps being the first at which it reached that
+    level. Evaluation-only methods are a level (``fixed``), ``never`` where the level is not
+    reached; a reference whose final mean is 0 sets no level (``-``)."""
     rows = [["planner", "object", "method", "runs", f"final {metric}", f"reaches {reach:g} at",
-             f"speed-up vs {reference}"]]  # fmt: skip
+             f"speed-up vs {reference}", f"reaches {reference}'s final at",
+             f"speed-up to {reference}'s final"]]  # fmt: skip
     for (planner, obj), groups in cells.items():
-        ref = next((g for g in groups if g.label == reference), None)
-        ref_hit = None if ref is None or ref.steps == [0] else ref.first_reaching(metric, reach)
+        ref = next((g for g in groups if g.label == reference and g.steps != [0]), None)
+        ref_hit = None if ref is None else ref.first_reaching(metric, reach)
+        level = None if ref is None else statistics.fmean(ref.values(metric)[-1])
+        ref_own = ref.first_reaching(metric, level) if ref is not None and level else None
         for g in groups:
             final = f"{statistics.fmean(g.values(metric)[-1]):.3f}"
-            hit = None if g.steps == [0] else g.first_reaching(metric, reach)
-            where = "fixed" if g.steps == [0] else "never" if hit is None else str(hit)
-            ratio = "-" if not (hit and ref_hit) else f"{ref_hit / hit:.2f}x"
-            rows.append([planner, obj, g.label, str(len(g.runs)), final, where, ratio])
+            row = [planner, obj, g.label, str(len(g.runs)), final]
+            for target, ref_steps in ((reach, ref_hit), (level if ref_own else None, ref_own)):
+                if g.steps == [0]:
+                    row += ["fixed", "-"]
+                elif target is None:
+                    row += ["-", "-"]
+                else:
+                    hit = g.first_reaching(metric, target)
+                    row += ["never" if hit is None else str(hit),
+                            f"{ref_steps / hit:.2f}x" if hit and ref_steps else "-"]  # fmt: skip
+            rows.append(row)
     return rows
 
 

@@ -23,6 +23,8 @@ KEYS = {
     "planners": "grasp_planner values, one row of panels each (default: superquadrics)",
     "presets": "config presets (default: cpu)",
     "set": "config values of every trial, a table of key = value",
+    "method_set": "config values of one method's trials over [set]: [method_set.NAME] tables "
+    "of key = value (e.g. the from-scratch methods' longer budget)",
     "resources": "what one trial takes: cpus (default 1), gpus (default 0)",
     "base": "base of the methods that need one: a [bases] table's name, a shipped base or a "
     "checkpoint / run folder (default: the shipped procedural)",
@@ -62,6 +64,7 @@ class GridSpec:
     planners: list[str]
     presets: list[str]
     values: dict[str, Any]
+    method_values: dict[str, dict[str, Any]]  # [method_set.NAME]: over values, for NAME's trials
     cpus: float
     gpus: float
     base: str | None
@@ -108,6 +111,7 @@ def load_grid(path: Path) -> GridSpec:
     for preset in presets:
         for planner in planners:
             _config(preset, {**values, "grasp_planner": planner}, cpus, f"{where} [set]")
+    method_values = _method_values(data, methods, values, presets, planners, cpus, where)
     defaults = BaseTrial("", "", None, 0, presets[0], planners[0], values)
     bases = {
         name: _base_trial(name, table, defaults, cpus, icub, f"{where} [bases.{name}]")
@@ -132,8 +136,8 @@ def load_grid(path: Path) -> GridSpec:
         raise GridError(f"{where}: max_episode_steps must be an integer >= 1, got {steps!r}")
     out = Path(_typed(data, "out", str, f"runs/grid-{Path(path).stem}", where))
     return GridSpec(
-        Path(path), methods, objects, seeds, planners, presets, values, cpus, gpus, base, bases,
-        env, steps, out, reference, float(reach),
+        Path(path), methods, objects, seeds, planners, presets, values, method_values, cpus,
+        gpus, base, bases, env, steps, out, reference, float(reach),
     )  # fmt: skip
 
 
@@ -205,6 +209,30 @@ def _check_object(obj: str, where: str) -> None:
             resolve(name)
         except IcubGraspError as err:
             raise GridError(f"{where}: {err}") from None
+
+
+def _method_values(
+    data: dict[str, Any],
+    methods: list[str],
+    values: dict[str, Any],
+    presets: list[str],
+    planners: list[str],
+    cpus: float,
+    where: str,
+) -> dict[str, dict[str, Any]]:
+    """The ``[method_set.NAME]`` tables, each NAME one of the grid's methods and each table a
+    config that builds over ``values``."""
+    tables = _table(data, "method_set", where)
+    for name, table in tables.items():
+        at = f"{where} [method_set.{name}]"
+        if name not in methods:
+            raise GridError(f"{at}: {name!r} is not one of the methods {methods}")
+        if not isinstance(table, dict):
+            raise GridError(f"{at}: must be a table of key = value, got {table!r}")
+        for preset in presets:
+            for planner in planners:
+                _config(preset, {**values, **table, "grasp_planner": planner}, cpus, at)
+    return tables
 
 
 def _resources(table: Any, where: str) -> tuple[float, float]:

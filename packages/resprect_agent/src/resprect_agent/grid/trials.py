@@ -85,8 +85,9 @@ def expand(spec: GridSpec) -> list[Trial]:
         base = str(runs / after) if after else (spec.base if needs else None)
         label = (obj or spec.env).replace(",", "+")
         name = f"{method}-{label}-{planner}-{preset}-{seed}"
+        values = {**spec.values, **spec.method_values.get(method, {})}
         trials.append(
-            Trial(name, method, obj, planner, preset, seed, spec.values, runs / name, **common,
+            Trial(name, method, obj, planner, preset, seed, values, runs / name, **common,
                   base=base, after=after)
         )  # fmt: skip
     return trials
