@@ -135,11 +135,30 @@ def test_the_score_weights_steer_the_choice() -> None:
     # a box turned 45 deg: face-on approaches lie on the side cone's rim, its axis hits an edge
     yaw = Rotation.from_euler("z", 45, degrees=True).as_matrix()
     sq = Superquadric([0.03, 0.03, 0.08], 0.1, 0.1, [-0.35, 0.0, TABLE + 0.08], yaw)
-    only_cone = GraspScoreWeights(normal=0.0, width=0.0, cone=1.0, finger=0.0, standoff=0.0)
-    only_normal = GraspScoreWeights(normal=1.0, width=0.0, cone=0.0, finger=0.0, standoff=0.0)
+    only_cone = GraspScoreWeights(
+        normal=0.0, width=0.0, cone=1.0, finger=0.0, standoff=0.0, height=0.0
+    )
+    only_normal = GraspScoreWeights(
+        normal=1.0, width=0.0, cone=0.0, finger=0.0, standoff=0.0, height=0.0
+    )
     along_axis = plan_grasp(sq, table_height=TABLE, weights=only_cone)
     face_on = plan_grasp(sq, table_height=TABLE, weights=only_normal)
     np.testing.assert_allclose(along_axis.approach, [0.0, -1.0, 0.0], atol=1e-9)
     inward_normal = -sq.normals(face_on.position[None, :] + 0.03 * face_on.approach)[0]
     assert face_on.approach @ inward_normal > 0.999
     assert along_axis.score == pytest.approx(0.0, abs=1e-9)
+
+
+def test_the_height_weight_turns_a_tall_object_s_grasp_from_its_top_to_its_side() -> None:
+    # a tall box turned 20 deg: its top faces the top-down cone's axis square, its sides do not
+    yaw = Rotation.from_euler("z", 20, degrees=True).as_matrix()
+    sq = Superquadric([0.03, 0.03, 0.09], 0.1, 0.1, [-0.35, 0.0, TABLE + 0.09], yaw)
+    cones = (
+        ApproachCone(axis=(0.0, 0.0, -1.0), half_angle_deg=30.0),
+        ApproachCone(axis=(0.0, -1.0, 0.0), half_angle_deg=30.0),
+    )
+    no_height = GraspScoreWeights(height=0.0)
+    by_the_top = plan_grasp(sq, table_height=TABLE, cones=cones, weights=no_height)
+    assert by_the_top.approach[2] < -0.9
+    by_the_side = plan_grasp(sq, table_height=TABLE, cones=cones)  # default height weight
+    assert abs(by_the_side.approach[2]) < 0.1

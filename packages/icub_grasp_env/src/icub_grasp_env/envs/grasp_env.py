@@ -142,7 +142,9 @@ class ICubGraspEnv(gym.Env):
     ## Grasp planners
 
     `"superquadrics"` (Vezzani et al. 2017) fits a superquadric to the head camera's object cloud
-    and plans hand poses on it (docs/task.md section 3). `"vgn"` (Breyer et al., CoRL 2020, the
+    and plans hand poses on it (docs/task.md section 3), preferring poses that do not hold a tall
+    object from above and moving the palm on to the cloud where the superquadric's face stands
+    off a non-convex object (the T-shaped drill). `"vgn"` (Breyer et al., CoRL 2020, the
     paper's second planner) fuses the head camera's depth into VGN's 0.3 m TSDF, runs VGN's network
     (its published weights, a file you download: `vgn_conv.pth` of the repository ethz-asl/vgn,
     BSD 3-Clause, copyright ETHZ ASL; never shipped here) and maps its parallel-jaw grasps to

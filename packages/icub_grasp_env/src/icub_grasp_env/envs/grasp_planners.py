@@ -36,6 +36,37 @@ MAX_CANDIDATES = 24
 """Grasp poses of distinct hand orientations offered per plan: when the arm cannot reach the best
 one (the cones hold orientations the wrist cannot turn to), the reset tries the next."""
 
+MAX_ADVANCE = 0.06
+"""The most (m) a planned palm moves on along its approach to reach the cloud (`palm_advance`).
+
+With the `GraspScoreWeights.height` term, the scripted lifts of the power drill (seeds 0-49,
+benchmarks/grasp_physics.py) went from 0.32 / 0.24 (proxy / scan) to 0.52 / 0.52; 0 turns the
+advance off."""
+
+ADVANCE_TUBE = 0.02
+"""Radius (m) around the approach line within which cloud points count for `palm_advance`."""
+
+
+def palm_advance(
+    grasp: GraspPose, points: np.ndarray, standoff: float, max_advance: float, tube: float
+) -> float:
+    """How far (m) the palm at `grasp` may move on along its approach before the cloud surface.
+
+    The cloud points within `tube` of the approach line (through the palm origin) that lie
+    ahead of the palm: the nearest of them, less `standoff`, clipped to [0, max_advance]; 0 when
+    none lies in the tube. A superquadric fitted to a non-convex object (a T-shaped drill) has
+    faces where the object is not: a palm planned before such a face stops short of the object.
+    """
+    if max_advance <= 0.0 or len(points) == 0:
+        return 0.0
+    rel = np.asarray(points, dtype=np.float64) - grasp.position
+    along = rel @ grasp.approach
+    perp = np.linalg.norm(rel - along[:, None] * grasp.approach, axis=1)
+    near = along[(perp < tube) & (along > 0.0)]
+    if len(near) == 0:
+        return 0.0
+    return float(np.clip(near.min() - standoff, 0.0, max_advance))
+
 
 @runtime_checkable
 class GraspPlanner(Protocol):
@@ -84,6 +115,11 @@ class SuperquadricPlanner:
     then moved in the hand frame so that the centre sits at `grasp_offset` (the hand points are
     checked for collision at the moved pose), and carries that offset as its `axis_point`: its
     approach line runs through the centre, so the alignment reward is 0 at the planned grasp.
+    The pose then moves on along its approach by `palm_advance` (at most `max_advance`) where the
+    cloud points near the approach line lie deeper than the superquadric's surface, keeping its
+    planned standoff, now from the cloud: a superquadric fitted to a non-convex object (the
+    T-shaped drill) has faces where the object is not, and a palm stopped before such a face
+    closes the fingers on air or on the object's end. The centre stays on the line.
     `plan_candidates` gives up to `max_candidates` poses of distinct orientations, best first;
     `plan` the best. Other keywords override ICUB_RIGHT_HAND.
     """
@@ -92,9 +128,12 @@ class SuperquadricPlanner:
         self,
         grasp_offset: tuple[float, float, float] = GRASP_OFFSET,
         max_candidates: int = MAX_CANDIDATES,
+        max_advance: float = MAX_ADVANCE,
+        advance_tube: float = ADVANCE_TUBE,
         **plan_options: Any,
     ):
         self.offset = np.asarray(grasp_offset, dtype=np.float64)
+        self.max_advance, self.advance_tube = float(max_advance), float(advance_tube)
         options = {**ICUB_RIGHT_HAND, "max_candidates": max_candidates, **plan_options}
         options["hand_points"] = np.asarray(options["hand_points"]) - self.offset
         self.plan_options = options
@@ -107,16 +146,21 @@ class SuperquadricPlanner:
         grasps = plan_grasps(superquadric, table_height=table_height, rng=rng, **self.plan_options)
         if not grasps:
             return None
-        shifted = [
-            GraspPose(
-                g.position - g.rotation @ self.offset,
-                g.rotation,
-                g.score,
-                g.approach_axis,
-                self.offset.copy(),
+        shifted = []
+        for g in grasps:  # the palm keeps its planned standoff, now from the cloud
+            standoff = np.linalg.norm(superquadric.center - g.position) - float(
+                superquadric.radial_distance(-g.approach[None, :])[0]
             )
-            for g in grasps
-        ]
+            advance = palm_advance(g, points, standoff, self.max_advance, self.advance_tube)
+            shifted.append(
+                GraspPose(
+                    g.position - g.rotation @ self.offset + advance * g.approach,
+                    g.rotation,
+                    g.score,
+                    g.approach_axis,
+                    self.offset.copy(),
+                )
+            )
         return shifted, superquadric.center
 
     def plan(

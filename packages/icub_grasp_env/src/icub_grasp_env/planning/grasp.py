@@ -48,6 +48,11 @@ FRONT_TOP_CONE = ApproachCone(axis=(-np.sqrt(0.5), 0.0, -np.sqrt(0.5)), half_ang
 DEFAULT_CONES = (SIDE_CONE, FRONT_TOP_CONE)
 
 
+HEIGHT_ALLOWANCE = 0.03
+"""How high (m) above the superquadric centre a grasp may hold the object before the `height`
+cost counts: the fingers still wrap it (a can's side, approached 45 deg down, is 2.4 cm up)."""
+
+
 @dataclass(frozen=True)
 class GraspScoreWeights:
     """Weights of the grasp cost terms (each term lies in [0, 1]; the score is minus their sum)."""
@@ -57,6 +62,7 @@ class GraspScoreWeights:
     cone: float = 0.5  # angle from the nearest cone axis / that cone's half angle
     finger: float = 0.5  # (1 - cos(angle between the fingers and finger_direction)) / 2
     standoff: float = 0.2  # palm-to-surface distance / the largest standoff tried
+    height: float = 2.0  # (surface point height above the centre - height_allowance) / max_width
 
 
 @dataclass(frozen=True)
@@ -162,6 +168,7 @@ def plan_grasps(
     table_margin: float = 0.01,
     hand_points: np.ndarray | None = None,
     max_width: float = 0.1,
+    height_allowance: float = HEIGHT_ALLOWANCE,
     n_candidates: int = 64,
     n_rolls: int = 12,
     weights: GraspScoreWeights = GraspScoreWeights(),
@@ -182,9 +189,12 @@ def plan_grasps(
     `table_margin` above `table_height`. Best: the highest score, minus the weighted sum of the
     GraspScoreWeights terms (facing the surface squarely, a narrow width for the fingers to wrap,
     with `max_width` (m) scoring 1, close to a cone axis, fingers along `finger_direction`, a
-    small standoff). After the best, each next pose is the best one whose orientation is at least
-    `min_separation_deg` from every pose already taken, so a caller whose arm cannot reach one
-    finds a different hand orientation next (the first is `plan_grasp`'s pose).
+    small standoff, and the palm-side surface point no more than `height_allowance` (m) above the
+    centre: a hand coming down on a tall object holds it by its top, its weight hanging below the
+    fingers, and it pivots out of the hand in the lift). After the best, each next pose is the
+    best one whose orientation is at least `min_separation_deg` from every pose already taken,
+    so a caller whose arm cannot reach one finds a different hand orientation next (the first is
+    `plan_grasp`'s pose).
     """
     if max_candidates < 1:
         raise ValueError(f"max_candidates must be at least 1, got {max_candidates}")
@@ -210,6 +220,7 @@ def plan_grasps(
     dirs, cone_cost = _approach_directions(sq, cones, n_candidates, rng)
     surface = sq.center - sq.radial_distance(-dirs)[:, None] * dirs
     normal_cost = 1.0 - np.clip(-np.sum(sq.normals(surface) * dirs, axis=1), 0.0, 1.0)
+    height_cost = np.maximum(surface[:, 2] - sq.center[2] - height_allowance, 0.0) / max_width
 
     # finger directions (M, K) around each approach direction
     e1, e2 = _perpendicular_basis(dirs)
@@ -233,6 +244,7 @@ def plan_grasps(
     feasible = clear.reshape((*positions.shape[:3], len(hand_points))).all(axis=3)
     cost = (
         weights.normal * normal_cost[:, None, None]
+        + weights.height * height_cost[:, None, None]
         + weights.width * width_cost[:, :, None]
         + weights.cone * cone_cost[:, None, None]
         + weights.finger * finger_cost[:, :, None]
