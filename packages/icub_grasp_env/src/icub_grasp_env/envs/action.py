@@ -3,6 +3,7 @@ per motor of the robot description (15 for the iCub)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -43,34 +44,50 @@ class ActionMapping:
     def scale(self, action: np.ndarray) -> np.ndarray:
         """The action (as float64) clipped to [-1, 1] times the step sizes (dx..droll, motors).
 
-        A float64 copy clipped in place by plain ufuncs (no casting ufunc, no np.clip): this runs
-        every env step. An action of another shape, or with a NaN or infinite entry, raises
-        `InvalidActionError` (a ValueError) naming it, before anything is changed: a NaN
-        would otherwise reach MuJoCo's controls (and clipping would turn an inf into a full step).
+        A float array of the right shape takes a path of four numpy calls (this runs every env
+        step); anything else is converted first. An action of another shape, or with a NaN or
+        infinite entry, raises `InvalidActionError` (a ValueError) naming it, before anything is
+        changed: a NaN would otherwise reach MuJoCo's controls (and clipping would turn an inf
+        into a full step).
         """
+        if (
+            type(action) is not np.ndarray
+            or action.shape != self.scales.shape
+            or (action.dtype.kind != "f")
+        ):
+            action = self._as_array(action)
+        if not math.isfinite(action @ action):  # a NaN or inf entry (or a huge finite one)
+            self._check_finite(action)
+        scaled = np.maximum(action, -1.0, dtype=np.float64)  # a new array
+        np.minimum(scaled, 1.0, out=scaled)
+        scaled *= self.scales
+        return scaled
+
+    def _as_array(self, action) -> np.ndarray:
+        """The action as a float64 array of the action's shape, or `InvalidActionError`."""
         try:
-            scaled = np.array(action, dtype=np.float64)
+            array = np.array(action, dtype=np.float64)
         except (TypeError, ValueError):
             raise InvalidActionError(
                 f"action of type {type(action).__name__} cannot be read as numbers; expected "
                 f"an array of shape ({self.dim},)"
             ) from None
-        if scaled.shape != self.scales.shape:
-            batch = " (one env's action; a batch of them goes to a vector env)" * (scaled.ndim > 1)
+        if array.shape != self.scales.shape:
+            batch = " (one env's action; a batch of them goes to a vector env)" * (array.ndim > 1)
             raise InvalidActionError(
-                f"action of shape {scaled.shape}: expected shape ({self.dim},){batch}"
+                f"action of shape {array.shape}: expected shape ({self.dim},){batch}"
             )
-        if not np.isfinite(scaled).all():
-            bad = np.flatnonzero(~np.isfinite(scaled))
+        return array
+
+    def _check_finite(self, action: np.ndarray) -> None:
+        """`InvalidActionError` naming the first NaN or infinite entry, if there is one."""
+        bad = np.flatnonzero(~np.isfinite(action))
+        if bad.size:
             first, more = int(bad[0]), f" (and {bad.size - 1} more)" if bad.size > 1 else ""
             raise InvalidActionError(
-                f"action entry {first} ({self.names[first]}) is {scaled[first]}{more}: every "
+                f"action entry {first} ({self.names[first]}) is {action[first]}{more}: every "
                 f"entry of the ({self.dim},) action must be finite, in [-1, 1]"
             )
-        np.maximum(scaled, -1.0, out=scaled)
-        np.minimum(scaled, 1.0, out=scaled)
-        scaled *= self.scales
-        return scaled
 
     def finger_targets(self, scaled: np.ndarray, motor_positions: np.ndarray) -> np.ndarray:
         """Motor targets: current motor positions plus the deltas, clipped to the control ranges."""

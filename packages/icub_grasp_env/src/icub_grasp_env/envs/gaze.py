@@ -150,8 +150,9 @@ class GazeTracker:
         self._model, self._data, self._camera_id = model, data, camera_id
         self._neck_qpos, self._neck_range = neck_qpos, neck_range
         self._cam_pos, self._cam_mat = data.cam_xpos[camera_id], data.cam_xmat[camera_id]
-        self._axes = [data.xaxis[j] for j in joints]
-        self._anchors = [data.xanchor[j] for j in joints]
+        first, last = min(joints), max(joints)  # one view of the rows from first to last joint
+        self._axes, self._anchors = data.xaxis[first : last + 1], data.xanchor[first : last + 1]
+        self._rows = [j - first for j in joints]
         self._qpos, self._ctrl = data.qpos, data.ctrl
         self._adr = [int(adr) for adr in neck_qpos]
         self._act = [int(act) for act in neck_actuators]
@@ -179,12 +180,13 @@ class GazeTracker:
         target, from the kinematics in the data as `mj_step` leaves them (camera poses included:
         those of its last substep's start, one substep behind the joint values, a lead of 5 ms
         beside the servo lag's 50-60 ms)."""
-        qpos, (a0, a1) = self._qpos, self._adr
+        qpos, (a0, a1), (r0, r1) = self._qpos, self._adr, self._rows
+        axes, anchors = self._axes.tolist(), self._anchors.tolist()
         step = gaze_step(
             self._cam_pos.tolist(),
             self._cam_mat.tolist(),
-            [axis.tolist() for axis in self._axes],
-            [anchor.tolist() for anchor in self._anchors],
+            (axes[r0], axes[r1]),
+            (anchors[r0], anchors[r1]),
             self._target,
             (qpos[a0], qpos[a1]),
             self._ranges,

@@ -286,7 +286,8 @@ class ICubGraspEnv(gym.Env):
         self._begin(self._start_episode())
         if self.obs_mode == "pixels":
             self._frames.reset(self._camera.frame(self.data))
-        return self._observation(self._touch(self.data)), self._info(None)
+        touch, hand = self._touch(self.data), (self._hand_pos.tolist(), self._hand_mat.tolist())
+        return self._observation(touch, *hand), self._info(None)
 
     def _start_episode(self) -> EpisodeStart:
         """Draw an object and run the reset procedure; with several objects, a few draws."""
@@ -322,7 +323,9 @@ class ICubGraspEnv(gym.Env):
         self._up_body = up_in_body(self._object_mat)
         self._prev_contacts = self._touch.flags(data).count(1.0)
         self._touched_two = self._prev_contacts >= 2
-        self._prev_axis = self._axis_distance()
+        self._center = start.center.tolist()  # read every step, as floats
+        self._axis_point = start.grasp.axis_point.tolist()
+        self._prev_axis = self._axis_distance(self._hand_pos.tolist(), self._hand_mat.tolist())
         self._steps = 0
 
     def step(self, action: np.ndarray):
@@ -350,7 +353,8 @@ class ICubGraspEnv(gym.Env):
         tilt = tilt_angle(self._up_body, self._object_mat) if self._checks_tilt else 0.0
         termination = self.rule.reason(height, self._initial_height, tilt, self._ik_error)
         truncated = termination is None and self._steps >= self.max_episode_steps
-        axis = self._prev_axis if self._touched_two else self._axis_distance()  # then unused
+        hand_pos, hand_mat = self._hand_pos.tolist(), self._hand_mat.tolist()
+        axis = self._prev_axis if self._touched_two else self._axis_distance(hand_pos, hand_mat)
         reward = step_reward(
             n_contacts=n_contacts,
             prev_n_contacts=self._prev_contacts,
@@ -368,7 +372,8 @@ class ICubGraspEnv(gym.Env):
             self.render()
         info = self._info(termination)
         info["ik_error"] = self._ik_error
-        return self._observation(np.array(touch)), reward, termination is not None, truncated, info
+        obs = self._observation(np.array(touch), hand_pos, hand_mat)
+        return obs, reward, termination is not None, truncated, info
 
     def _track_target(self) -> None:
         """One warm-started IK step to the cartesian target; the arm servos take it unless failed.
@@ -388,17 +393,17 @@ class ICubGraspEnv(gym.Env):
 
     # -- observation helpers ------------------------------------------------------------------
 
-    def _axis_distance(self) -> float:
+    def _axis_distance(self, hand_pos: list[float], hand_mat: list[float]) -> float:
         """Distance of the superquadric centre from the planned grasp's approach line."""
-        start = self.episode_start
-        return approach_axis_distance(
-            start.center, self._hand_pos, self._hand_mat, start.grasp.axis_point
-        )
+        return approach_axis_distance(self._center, hand_pos, hand_mat, self._axis_point)
 
-    def _observation(self, touch: np.ndarray) -> dict[str, np.ndarray]:
+    def _observation(
+        self, touch: np.ndarray, hand_pos: list[float], hand_mat: list[float]
+    ) -> dict[str, np.ndarray]:
+        """The observation dict; the hand's pose as lists of its site position and rotation."""
         data = self.data
         obs = {
-            "cartesian": cartesian_pose(self._hand_pos, self._hand_mat),
+            "cartesian": cartesian_pose(hand_pos, hand_mat),
             "joints": self._lengths[self._hand].copy(),
             "touch": touch,
             "superquadric_center": self.episode_start.center.copy(),

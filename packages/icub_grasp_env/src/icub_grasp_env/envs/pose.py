@@ -7,6 +7,7 @@ overhead would dominate.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
@@ -36,9 +37,9 @@ def ypr_to_quat(ypr: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     return quat
 
 
-def _ypr(rot: np.ndarray) -> tuple[float, float, float]:
-    """Yaw, pitch, roll of a 3x3 or row-major (9,) rotation matrix, as floats."""
-    r = rot.reshape(9).tolist()
+def _ypr(rot: np.ndarray | Sequence[float]) -> tuple[float, float, float]:
+    """Yaw, pitch, roll of a 3x3 or row-major (9,) rotation matrix (or a list of 9), as floats."""
+    r = rot.reshape(9).tolist() if isinstance(rot, np.ndarray) else rot
     yaw = math.atan2(r[3], r[0])
     pitch = math.asin(min(1.0, max(-1.0, -r[6])))
     roll = math.atan2(r[7], r[8])
@@ -50,6 +51,7 @@ def matrix_to_ypr(rot: np.ndarray) -> np.ndarray:
     return np.array(_ypr(rot))
 
 
-def cartesian_pose(pos: np.ndarray, rot: np.ndarray) -> np.ndarray:
-    """A frame's position and yaw, pitch, roll (of its 3x3 or (9,) rotation) as one (6,) array."""
-    return np.array([*pos.tolist(), *_ypr(rot)])
+def cartesian_pose(pos: Sequence[float], rot: np.ndarray | Sequence[float]) -> np.ndarray:
+    """A frame's position and yaw, pitch, roll (of its 3x3 or row-major 9 rotation) as one (6,)
+    array; position and rotation as arrays or as lists (as the env has read them every step)."""
+    return np.array([*pos, *_ypr(rot)])

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
-import mujoco
 import numpy as np
 
 from icub_grasp_env.robot.description import ICUB
@@ -33,19 +33,25 @@ def height_reward(height_change: float, n_contacts: int, touched_two: bool) -> f
 
 
 def approach_axis_distance(
-    point: np.ndarray,
-    frame_pos: np.ndarray,
-    frame_xmat: np.ndarray,
-    axis_point: np.ndarray | None = None,
+    point: Sequence[float],
+    frame_pos: Sequence[float],
+    frame_xmat: np.ndarray | Sequence[float],
+    axis_point: Sequence[float] | None = None,
 ) -> float:
     """Distance of a world point from the hand's approach line: the hand-frame z line through
-    `axis_point` (the grasp's `GraspPose.axis_point`; the frame origin when None)."""
-    offset, local = np.empty(3), np.empty(3)
-    mujoco.mju_sub3(offset, point, frame_pos)
-    mujoco.mju_mulMatTVec3(local, frame_xmat.reshape(9), offset)
+    `axis_point` (the grasp's `GraspPose.axis_point`; the frame origin when None).
+
+    Points are 3 numbers (arrays or lists), the rotation 3x3 or row-major 9; plain float
+    arithmetic, since the env computes it every step (from lists it has read already).
+    """
+    r = frame_xmat.reshape(9).tolist() if isinstance(frame_xmat, np.ndarray) else frame_xmat
+    (px, py, pz), (fx, fy, fz) = point, frame_pos
+    dx, dy, dz = px - fx, py - fy, pz - fz
+    local_x = r[0] * dx + r[3] * dy + r[6] * dz  # R^T (point - frame_pos)
+    local_y = r[1] * dx + r[4] * dy + r[7] * dz
     if axis_point is None:
-        return math.hypot(local[0], local[1])
-    return math.hypot(local[0] - axis_point[0], local[1] - axis_point[1])
+        return math.hypot(local_x, local_y)
+    return math.hypot(local_x - axis_point[0], local_y - axis_point[1])
 
 
 def alignment_reward(prev_distance: float, distance: float, touched_two: bool) -> float:

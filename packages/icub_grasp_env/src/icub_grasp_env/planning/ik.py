@@ -95,7 +95,6 @@ class IKSolver:
         self._local_err = np.zeros(3)  # the rotation error in the body frame
         self._dual = np.zeros(6)  # (J J^T + damping^2 I)^-1 e
         self._dq = np.zeros(len(ids))  # the step
-        self._target_quat = np.zeros(4)  # track's target orientation, normalised
         self._body_target = np.zeros(4)  # track's body orientation that puts the site on target
         self._damped_eye = (DAMPING**2) * _EYE6
         self._make_views()
@@ -277,13 +276,12 @@ class IKSolver:
         the position error at the new q.
         """
         self._bind(data)
-        quat = self._target_quat
-        quat[:] = target_quat
-        mujoco.mju_normalize4(quat)
-        mujoco.mju_mulQuat(self._body_target, quat, self._site_conj)
+        body_target = self._body_target
+        mujoco.mju_mulQuat(body_target, target_quat, self._site_conj)
+        mujoco.mju_normalize4(body_target)  # |q p| = |q| for a unit p: target_quat normalised
         if not at_q:
             self._move_to(data, q)
-        pos_norm = self._pose_error(target_pos, self._body_target)
+        pos_norm = self._pose_error(target_pos, body_target)
         if pos_norm <= POS_TOL and mujoco.mju_norm3(self._local_err) <= ROT_TOL:
             return pos_norm
         self._iterate(data, q, self._damped_eye, ROT_WEIGHT, MAX_STEP, None)
