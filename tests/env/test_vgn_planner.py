@@ -1,6 +1,7 @@
 """The env with grasp_planner="vgn": weights from the argument or the environment, one-line
-errors without them, the centre of the segmented cloud, a reachable grasp per reset, and
-virtual views that see the object where it is."""
+errors without them, the centre of the segmented cloud, a reachable grasp per reset, poses
+ranked low on the object and from the hand's side first, and virtual views that see the object
+where it is."""
 
 from __future__ import annotations
 
@@ -10,9 +11,12 @@ import numpy as np
 import pytest
 from icub_grasp_env.envs import ICubGraspEnv
 from icub_grasp_env.envs.camera import HeadCamera
+from icub_grasp_env.envs.grasp_planners import GRASP_OFFSET
 from icub_grasp_env.envs.reward import approach_axis_distance
 from icub_grasp_env.envs.vgn_planner import (
+    ACROSS_Y,
     AROUND,
+    HEIGHT_ALLOWANCE,
     VIEW_DISTANCE,
     VIEW_ELEVATION,
     WEIGHTS_ENV,
@@ -21,7 +25,8 @@ from icub_grasp_env.envs.vgn_planner import (
 from icub_grasp_env.envs.views import SceneViews
 from icub_grasp_env.errors import InvalidArgumentError, PlanningError, WeightsFileError
 from icub_grasp_env.objects.proxies import PROXY_NAMES
-from icub_grasp_env.planning import pregrasp_pose
+from icub_grasp_env.planning import GraspPose, pregrasp_pose
+from icub_grasp_env.planning.jaw_to_hand import LINE_RADIUS
 
 RESETS = 20
 REACHABLE_SHARE = 0.9
@@ -70,6 +75,38 @@ def test_the_centre_is_the_segmented_clouds_and_the_grasp_faces_it(vgn_weights):
         true_centre = env.data.xipos[env.scene.ids.object_body]
         assert np.linalg.norm(centre - true_centre) < 0.08  # the visible side's median
     env.close()
+
+
+def _surface_height(pose: GraspPose, points: np.ndarray) -> float:
+    """Height of the first cloud point on the pose's centre line (through GRASP_OFFSET)."""
+    start = pose.position + pose.rotation @ np.asarray(GRASP_OFFSET)
+    rel = points - start
+    along = rel @ pose.approach
+    across_sq = np.einsum("ij,ij->i", rel, rel) - along**2
+    near = along[(across_sq < LINE_RADIUS**2) & (along > -0.03)]
+    return float((start + near.min() * pose.approach)[2])
+
+
+def test_the_bottle_is_offered_low_and_from_the_hands_side_first(vgn_weights):
+    env = ICubGraspEnv(obj="mustard_bottle", grasp_planner="vgn", vgn_weights=vgn_weights)
+    plans = []
+    plan = env.planner.plan_views
+
+    def spy(views, points, table_height, rng):
+        planned = plan(views, points, table_height, rng)
+        plans.append((points, planned))
+        return planned
+
+    env.planner.plan_views = spy
+    for seed in (0, 1, 2):
+        env.reset(seed=seed)
+    env.close()
+    for points, (poses, centre) in (p for p in plans if p[1] is not None):
+        across = [pose.approach[1] > ACROSS_Y for pose in poses]
+        assert across == sorted(across)  # reaching over to the far side: last
+        heights = [_surface_height(pose, points) for pose in poses if pose.approach[1] <= ACROSS_Y]
+        excess = np.maximum(np.array(heights) - centre[2] - HEIGHT_ALLOWANCE, 0.0)
+        assert np.all(np.diff(excess) > -0.005)  # the bottle's neck and cap after its body
 
 
 @pytest.mark.slow

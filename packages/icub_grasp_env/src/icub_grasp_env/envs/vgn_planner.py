@@ -9,15 +9,27 @@ cloud; `planning.tsdf`). VGN's network predicts grasp quality, orientation and w
 local maxima first, then its grid of every second voxel (`planning.vgn_detect`). Each grasp
 becomes two hand poses (`planning.jaw_to_hand`: palm towards the object, the thumb opposing the
 fingers across the jaw); those the right arm all but never reaches are skipped
-(`within_reach`), and the first `max_candidates` clear ones of distinct orientations go to the
-reset, which runs the same IK and pregrasp steps as for superquadrics and takes the first pose
-the arm reaches.
+(`within_reach`). The jaws are then ranked (`jaw_costs`, VGN's order among equals): those whose
+surface point lies more than HEIGHT_ALLOWANCE above the cloud's centre after the lower ones
+(`height_excess`), and those approached along +y, the right hand reaching over to the object's
+far side, last (`reaches_across`); the first `max_candidates` clear poses of distinct
+orientations go to the reset, which runs the same IK and pregrasp steps as for superquadrics and
+takes the first pose the arm reaches.
 
 Choices against VGN's defaults, each measured on the six proxies VGN grasps (20 seeded
 single-placement resets each; the right arm reaches few of VGN's orientations): quality 0.7, the
 threshold of the authors' VGN adapter (with VGN's 0.9, 1 to 16 of 20 resets per proxy found a
 reachable grasp, the bleach bottle 1), and the grid grasps (without them, 1 to 15 of 20); with
 both, 20 of 20 on each.
+
+Ranking (scripted lifts of 25 episodes, seeds 100-124, benchmarks/grasp_physics.py's episode):
+in VGN's order the mustard bottle / potted meat can / bleach bottle / drill / soup can lifted
+2 / 9 / 2 / 3 / 12: VGN's best grasps of the tall bottles hold their necks and caps, and 35 of
+the 36 grasps approached along +y (the hand reaching across the object) dropped it. The height
+rule alone gave 4 / 9 / 4 / 3; with the +y grasps last, 9 / 9 / 5 / 3 / 16. Ranking also by the
+distance of the cloud's centre from the jaw's line gave 12 / 17 / 4 / 0 / 4 (centred top grasps:
+good on the box, bad on the can), so it is not used. The drill's head-camera cloud is mostly its
+top body (centre 16-17 cm up), so nearly all its grasps are top grasps and neither rule moves it.
 
 Views: VGN was trained on volumes of one to a few views 0.48-0.72 m from the scene within 45
 degrees of the vertical; the head camera sees the object from about 0.4 m, 45-50 degrees from the
@@ -67,6 +79,10 @@ MIN_SEPARATION_DEG = 20.0  # hand orientations closer than this to a better pose
 CLOUD_POINTS = 4000  # object points kept of the fused views, about 3 mm apart
 GRID_STEP = 2  # after VGN's local maxima, its grid grasps (`detect_grasps`)
 FINGERS_AWAY = -0.6  # max world x component of the fingers' direction (`within_reach`)
+HEIGHT_ALLOWANCE = 0.03
+"""How high (m) above the cloud's centre a jaw's surface point may lie before `height_excess`
+ranks it after the lower ones (as `planning.grasp.HEIGHT_ALLOWANCE` for superquadrics)."""
+ACROSS_Y = 0.3  # approach y component beyond which the hand reaches across (`reaches_across`)
 
 
 def weights_path(weights: str | Path | None) -> Path:
@@ -78,6 +94,32 @@ def weights_path(weights: str | Path | None) -> Path:
             f"{WEIGHTS_SOURCE} and pass vgn_weights=PATH or set {WEIGHTS_ENV}"
         )
     return Path(chosen).expanduser()
+
+
+def height_excess(
+    jaws: list[JawGrasp], depths: list[float | None], centre: np.ndarray
+) -> np.ndarray:
+    """How far (m) each jaw's surface point lies above `centre` beyond HEIGHT_ALLOWANCE (inf
+    without a surface): VGN's best grasps of a tall object hold its top, where the hand's
+    fingers close on a neck or a cap and the object tips out of them at the lift."""
+    excess = np.full(len(jaws), np.inf)
+    for n, (jaw, depth) in enumerate(zip(jaws, depths, strict=True)):
+        if depth is not None:
+            surface = jaw.position + depth * jaw.approach
+            excess[n] = max(surface[2] - centre[2] - HEIGHT_ALLOWANCE, 0.0)
+    return excess
+
+
+def reaches_across(jaws: list[JawGrasp]) -> np.ndarray:
+    """True for jaws approached along +y beyond ACROSS_Y: the right hand reaching over to the
+    object's far (robot's left) side."""
+    return np.array([jaw.approach[1] > ACROSS_Y for jaw in jaws], dtype=bool)
+
+
+def jaw_costs(jaws: list[JawGrasp], depths: list[float | None], centre: np.ndarray) -> np.ndarray:
+    """Ranking cost (m) of each jaw, lowest first: `height_excess`, plus 1 m where it
+    `reaches_across` (such grasps go last, still offered to the IK)."""
+    return height_excess(jaws, depths, centre) + reaches_across(jaws).astype(np.float64)
 
 
 def within_reach(rotations: np.ndarray) -> np.ndarray:
@@ -145,25 +187,31 @@ class VGNPlanner:
         )
         cloud = np.vstack([points] + [view.object_points() for view in fused[1:]])
         cloud = cloud[:: max(1, len(cloud) // CLOUD_POINTS)]  # enough to find surfaces
-        poses = self._hand_poses(jaws, cloud, volume, table_height)
+        poses = self._hand_poses(jaws, cloud, volume, table_height, centre)
         return ([_through(pose, centre) for pose in poses], centre) if poses else None
 
     def _hand_poses(
-        self, jaws: list[JawGrasp], cloud: np.ndarray, volume: TSDFVolume, table_height: float
+        self,
+        jaws: list[JawGrasp],
+        cloud: np.ndarray,
+        volume: TSDFVolume,
+        table_height: float,
+        centre: np.ndarray,
     ) -> list[GraspPose]:
-        """Up to `max_candidates` clear hand poses within reach, in the jaws' order, each at
-        least MIN_SEPARATION_DEG from the orientations kept from earlier jaws (a jaw's own two
-        are 180 degrees apart)."""
+        """Up to `max_candidates` clear hand poses within reach, the jaws ranked by
+        `jaw_costs` (VGN's order among equals), each at least MIN_SEPARATION_DEG from the
+        orientations kept from earlier jaws (a jaw's own two are 180 degrees apart)."""
+        depths = [surface_depth(jaw, cloud) for jaw in jaws]
+        order = np.argsort(jaw_costs(jaws, depths, centre), kind="stable")
         kept: list[GraspPose] = []
         taken = np.empty((0, 3, 3))
         cos_min = np.cos(np.deg2rad(MIN_SEPARATION_DEG))
         all_rotations = hand_rotations(jaws)
         reachable = within_reach(all_rotations.reshape(-1, 3, 3)).reshape(all_rotations.shape[:2])
-        for jaw, rotations, keep in zip(jaws, all_rotations, reachable, strict=True):
-            rotations = rotations[keep]
+        for n in order:
+            jaw, depth, rotations = jaws[n], depths[n], all_rotations[n][reachable[n]]
             cos = 0.5 * (np.einsum("kij,rij->rk", taken, rotations) - 1.0)  # of the angles
             rotations = rotations[~np.any(cos > cos_min, axis=1)]
-            depth = surface_depth(jaw, cloud) if len(rotations) else None
             for rotation in rotations if depth is not None else ():
                 pose = place_hand(
                     jaw,
