@@ -286,8 +286,7 @@ class ICubGraspEnv(gym.Env):
         self._begin(self._start_episode())
         if self.obs_mode == "pixels":
             self._frames.reset(self._camera.frame(self.data))
-        touch, hand = self._touch(self.data), (self._hand_pos.tolist(), self._hand_mat.tolist())
-        return self._observation(touch, *hand), self._info(None)
+        return self._observation(self._touch(self.data), *self._hand_pose()), self._info(None)
 
     def _start_episode(self) -> EpisodeStart:
         """Draw an object and run the reset procedure; with several objects, a few draws."""
@@ -325,7 +324,7 @@ class ICubGraspEnv(gym.Env):
         self._touched_two = self._prev_contacts >= 2
         self._center = start.center.tolist()  # read every step, as floats
         self._axis_point = start.grasp.axis_point.tolist()
-        self._prev_axis = self._axis_distance(self._hand_pos.tolist(), self._hand_mat.tolist())
+        self._prev_axis = self._axis_distance(*self._hand_pose())
         self._steps = 0
 
     def step(self, action: np.ndarray):
@@ -353,7 +352,7 @@ class ICubGraspEnv(gym.Env):
         tilt = tilt_angle(self._up_body, self._object_mat) if self._checks_tilt else 0.0
         termination = self.rule.reason(height, self._initial_height, tilt, self._ik_error)
         truncated = termination is None and self._steps >= self.max_episode_steps
-        hand_pos, hand_mat = self._hand_pos.tolist(), self._hand_mat.tolist()
+        hand_pos, hand_mat = self._hand_pose()
         axis = self._prev_axis if self._touched_two else self._axis_distance(hand_pos, hand_mat)
         reward = step_reward(
             n_contacts=n_contacts,
@@ -392,6 +391,10 @@ class ICubGraspEnv(gym.Env):
             self._ctrl[self._arm] = q
 
     # -- observation helpers ------------------------------------------------------------------
+
+    def _hand_pose(self) -> tuple[list[float], list[float]]:
+        """The hand site's position and row-major rotation as lists, read once per step."""
+        return self._hand_pos.tolist(), self._hand_mat.tolist()
 
     def _axis_distance(self, hand_pos: list[float], hand_mat: list[float]) -> float:
         """Distance of the superquadric centre from the planned grasp's approach line."""
