@@ -56,7 +56,7 @@ class ActionMapping:
             or (action.dtype.kind != "f")
         ):
             action = self._as_array(action)
-        if not math.isfinite(action @ action):  # a NaN or inf entry (or a huge finite one)
+        if not math.isfinite(action.sum()):  # a NaN or inf entry (or finite ones near 1e308)
             self._check_finite(action)
         scaled = np.maximum(action, -1.0, dtype=np.float64)  # a new array
         np.minimum(scaled, 1.0, out=scaled)
