@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from icub_grasp_env.planning import IKSolver, solve_ik
+from icub_grasp_env.planning import IKSolver, chain_model, solve_ik
 from icub_grasp_env.planning.rotations import rotation_error
 from scipy.spatial.transform import Rotation
 
@@ -138,6 +138,38 @@ def test_track_from_its_own_kinematics_skips_nothing_it_needs(arm) -> None:
         expected = solver.track(fresh, pos, quat, q_fresh)
         assert solver.track(chained, pos, quat, q, at_q=True) == expected
         np.testing.assert_array_equal(q, q_fresh)
+
+
+def test_the_chain_model_puts_the_site_where_the_full_model_does(arm) -> None:
+    model, solver = arm
+    chain = chain_model(model, "tool")
+    assert (chain.nbody, chain.njnt, chain.ngeom, chain.nsite) == (8, 7, 0, 1)  # world + 7
+    assert [chain.joint(i).name for i in range(chain.njnt)] == JOINTS
+    np.testing.assert_array_equal(chain.jnt_range, model.jnt_range[solver.joint_ids])
+    data, rng = mujoco.MjData(chain), np.random.default_rng(5)
+    for _ in range(20):
+        q = rng.uniform(solver.lower, solver.upper)
+        data.qpos[:] = q
+        mujoco.mj_kinematics(chain, data)
+        pos, rot = _site_pose(model, solver, q)
+        np.testing.assert_allclose(data.site_xpos[0], pos, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(data.site_xmat[0].reshape(3, 3), rot, rtol=0, atol=1e-12)
+
+
+def test_ik_on_the_chain_model_takes_the_full_models_steps(arm) -> None:
+    model, solver = arm
+    chain = chain_model(model, "tool")
+    on_chain = IKSolver(chain, "tool", JOINTS)  # all of its joints: nothing gathered
+    full_data, chain_data = mujoco.MjData(model), mujoco.MjData(chain)
+    for q, pos, quat in _track_cases(solver, np.random.default_rng(6)):
+        expected, tracked = q.copy(), q.copy()
+        error = on_chain.track(chain_data, pos, quat, tracked)
+        assert error == pytest.approx(solver.track(full_data, pos, quat, expected), abs=1e-12)
+        np.testing.assert_allclose(tracked, expected, rtol=0, atol=1e-9)
+        result = on_chain.solve(chain_data, pos, quat, q, max_iters=100)
+        np.testing.assert_allclose(
+            result.qpos, solver.solve(full_data, pos, quat, q, max_iters=100).qpos, atol=1e-6
+        )
 
 
 def test_joint_limits_hold_when_the_target_needs_more(arm) -> None:

@@ -153,8 +153,10 @@ class GazeTracker:
         first, last = min(joints), max(joints)  # one view of the rows from first to last joint
         self._axes, self._anchors = data.xaxis[first : last + 1], data.xanchor[first : last + 1]
         self._rows = [j - first for j in joints]
-        self._qpos, self._ctrl = data.qpos, data.ctrl
-        self._adr = [int(adr) for adr in neck_qpos]
+        self._ctrl = data.ctrl
+        low, high = int(min(neck_qpos)), int(max(neck_qpos))  # one view from first to last joint
+        self._neck = data.qpos[low : high + 1]
+        self._adr = [int(adr) - low for adr in neck_qpos]
         self._act = [int(act) for act in neck_actuators]
         self._ranges = neck_range.tolist()
         damping = -model.actuator_biasprm[neck_actuators, 2]  # kv (the bias is -kp q - kv dq/dt)
@@ -180,7 +182,7 @@ class GazeTracker:
         target, from the kinematics in the data as `mj_step` leaves them (camera poses included:
         those of its last substep's start, one substep behind the joint values, a lead of 5 ms
         beside the servo lag's 50-60 ms)."""
-        qpos, (a0, a1), (r0, r1) = self._qpos, self._adr, self._rows
+        neck, (a0, a1), (r0, r1) = self._neck.tolist(), self._adr, self._rows
         axes, anchors = self._axes.tolist(), self._anchors.tolist()
         step = gaze_step(
             self._cam_pos.tolist(),
@@ -188,7 +190,7 @@ class GazeTracker:
             (axes[r0], axes[r1]),
             (anchors[r0], anchors[r1]),
             self._target,
-            (qpos[a0], qpos[a1]),
+            (neck[a0], neck[a1]),
             self._ranges,
         )
         if step is None:

@@ -31,7 +31,7 @@ from icub_grasp_env.envs.termination import IK_FAILURE_MODES, rule_for, tilt_ang
 from icub_grasp_env.envs.viewer import RENDER_SIZE, SceneViewer
 from icub_grasp_env.errors import PlanningError
 from icub_grasp_env.objects import ObjectAsset, resolve
-from icub_grasp_env.planning import GraspPose, IKSolver
+from icub_grasp_env.planning import GraspPose
 from icub_grasp_env.robot.description import ICUB
 from icub_grasp_env.robot.spec_tables import OBJECT_AREA, TABLE_HALF_SIZE, TABLE_POS, TABLE_TOP_Z
 
@@ -253,8 +253,7 @@ class ICubGraspEnv(gym.Env):
         self._checks_tilt = math.isfinite(self.rule.tilt_limit)
         scene, self.data = self._scenes[name]
         self.scene, self.model = scene, scene.model
-        self._ik_data = mujoco.MjData(scene.model)
-        self._ik = IKSolver(scene.model, scene.ids.hand_site, scene.ids.arm_joints)
+        self._ik_data = mujoco.MjData(scene.ik_model)
         self._touch = FingertipTouch(scene.model, scene.ids.fingertip_geoms, scene.ids.object_body)
         ranges = scene.model.actuator_ctrlrange[scene.ids.hand_actuators]
         self._mapping = ActionMapping(ICUB.motors, ranges[:, 0], ranges[:, 1])
@@ -262,6 +261,7 @@ class ICubGraspEnv(gym.Env):
         pixels = self.image_size if self.obs_mode == "pixels" else None
         self._camera = HeadCamera(scene.model, scene.ids.head_camera, pixels)
         self._starter = EpisodeStarter(scene, self._camera, self.planner, self.placement)
+        self._ik = self._starter.ik
         ids = scene.ids
         self._obj_z = ids.object_qpos.start + 2
         self._hand, self._arm = _index(ids.hand_actuators), _index(ids.arm_actuators)
@@ -412,9 +412,7 @@ class ICubGraspEnv(gym.Env):
             "superquadric_center": self.episode_start.center.copy(),
         }
         if self.hand_frame:
-            obs["center_in_hand"] = center_in_hand(
-                obs["superquadric_center"], self._hand_pos, self._hand_mat
-            )
+            obs["center_in_hand"] = center_in_hand(self._center, hand_pos, hand_mat)
             obs["hand_rotation"] = self._hand_mat.reshape(9).copy()
         if self.obs_mode == "pixels":
             obs["pixels"] = self._frames.frames.copy()

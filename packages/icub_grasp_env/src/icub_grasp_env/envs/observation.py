@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from gymnasium import spaces
 
@@ -56,6 +58,18 @@ class FrameHistory:
         self.frames[0] = frame
 
 
-def center_in_hand(center: np.ndarray, hand_pos: np.ndarray, hand_mat: np.ndarray) -> np.ndarray:
-    """A world point in the hand frame (m): R^T (center - hand_pos), R the hand's rotation."""
-    return hand_mat.reshape(3, 3).T @ (center - hand_pos)
+def center_in_hand(
+    center: Sequence[float], hand_pos: Sequence[float], hand_mat: Sequence[float]
+) -> np.ndarray:
+    """A world point in the hand frame (m): R^T (center - hand_pos), R the hand's rotation
+    (row-major 9); plain float arithmetic on the lists the env reads every step."""
+    (cx, cy, cz), (hx, hy, hz) = center, hand_pos
+    dx, dy, dz = cx - hx, cy - hy, cz - hz
+    r = hand_mat
+    return np.array(
+        [
+            r[0] * dx + r[3] * dy + r[6] * dz,
+            r[1] * dx + r[4] * dy + r[7] * dz,
+            r[2] * dx + r[5] * dy + r[8] * dz,
+        ]
+    )

@@ -90,7 +90,7 @@ class EpisodeStarter:
         self.scene, self.camera, self.planner, self.placement = scene, camera, planner, placement
         ids = scene.ids
         self.object_geoms = np.flatnonzero(scene.model.geom_bodyid == ids.object_body)
-        self.ik = IKSolver(scene.model, ids.hand_site, ids.arm_joints)
+        self.ik = IKSolver(scene.ik_model, ICUB.end_effector, ICUB.arm_joints)
         parked = [scene.model.joint(name).id for name in ICUB.parked_arm]
         self._parked_qpos = scene.model.jnt_qposadr[parked]
         self._parked_ctrl = np.array([scene.model.actuator(name).id for name in ICUB.parked_arm])

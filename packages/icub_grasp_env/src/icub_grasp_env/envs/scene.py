@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 
 from icub_grasp_env.errors import ModelBuildError
+from icub_grasp_env.planning import chain_model
 from icub_grasp_env.robot import add_object, scene_spec, set_initial_posture
 from icub_grasp_env.robot.description import ICUB, tip_geom
 from icub_grasp_env.robot.scene import OBJECT_BODY, OBJECT_JOINT
@@ -74,12 +75,14 @@ class SceneIds:
 
 @dataclass(frozen=True)
 class Scene:
-    """A compiled scene with its ids and the robot's initial posture as qpos and ctrl vectors."""
+    """A compiled scene with its ids, the robot's initial posture as qpos and ctrl vectors, and
+    the IK's model: the chain from the world to the hand site (`planning.chain_model`)."""
 
     model: mujoco.MjModel
     ids: SceneIds
     initial_qpos: np.ndarray
     initial_ctrl: np.ndarray
+    ik_model: mujoco.MjModel
 
 
 def _initial_state(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
@@ -101,4 +104,5 @@ def compose_scene(mjcf_path: Path, offscreen_size: tuple[int, int]) -> Scene:
     except ValueError as exc:
         raise ModelBuildError(f"the scene with object {mjcf_path} does not compile: {exc}") from exc
     qpos, ctrl = _initial_state(model)
-    return Scene(model, SceneIds.lookup(model), qpos, ctrl)
+    ik_model = chain_model(model, ICUB.end_effector)
+    return Scene(model, SceneIds.lookup(model), qpos, ctrl, ik_model)

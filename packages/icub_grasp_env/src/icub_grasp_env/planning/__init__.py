@@ -12,7 +12,7 @@ from icub_grasp_env.planning.grasp import (
     plan_grasps,
     pregrasp_pose,
 )
-from icub_grasp_env.planning.ik import IKResult, IKSolver, solve_ik
+from icub_grasp_env.planning.ik import IKResult, IKSolver, chain_model, solve_ik
 from icub_grasp_env.planning.pointcloud import depth_to_points, segmentation_mask
 from icub_grasp_env.planning.superquadric import Superquadric
 from icub_grasp_env.planning.superquadric_fit import fit_superquadric
@@ -28,6 +28,7 @@ __all__ = [
     "IKSolver",
     "Superquadric",
     "axis_vector",
+    "chain_model",
     "depth_to_points",
     "fit_superquadric",
     "plan_grasp",

@@ -28,6 +28,49 @@ _VIEWS = (
 )
 
 
+def chain_model(model: mujoco.MjModel, site: int | str) -> mujoco.MjModel:
+    """The kinematic chain from the world to `site`: its bodies (frames and inertia), their
+    joints and the site, nothing else, under the same names.
+
+    Its site pose at any joint values is the full model's (the rest of the tree does not move
+    it), for a fraction of the cost of the full model's kinematics and a far smaller MjData:
+    an `IKSolver` on all of its joints runs on it without gathering them from a larger qpos.
+    """
+    site_id = model.site(site).id
+    chain, body = [], int(model.site_bodyid[site_id])
+    while body != 0:
+        chain.append(body)
+        body = int(model.body_parentid[body])
+    spec = mujoco.MjSpec()
+    spec.compiler.degree = False  # the compiled model's values are radians
+    parent = spec.worldbody
+    for b in reversed(chain):
+        parent = parent.add_body(
+            name=model.body(b).name,
+            pos=model.body_pos[b],
+            quat=model.body_quat[b],
+            mass=model.body_mass[b],
+            ipos=model.body_ipos[b],
+            iquat=model.body_iquat[b],
+            inertia=model.body_inertia[b],
+            explicitinertial=True,
+        )
+        for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b]):
+            parent.add_joint(
+                name=model.joint(j).name,
+                type=mujoco.mjtJoint(model.jnt_type[j]),
+                axis=model.jnt_axis[j],
+                pos=model.jnt_pos[j],
+                range=model.jnt_range[j],
+                limited=mujoco.mjtLimited(int(model.jnt_limited[j])),
+                ref=model.qpos0[model.jnt_qposadr[j]],
+            )
+    parent.add_site(
+        name=model.site(site_id).name, pos=model.site_pos[site_id], quat=model.site_quat[site_id]
+    )
+    return spec.compile()
+
+
 @dataclass(frozen=True)
 class IKResult:
     """An IK solution: joint values (`joint_ids` order), residual errors, whether it met the tol."""
@@ -82,14 +125,24 @@ class IKSolver:
         self.joint_ids = ids
         self.qpos_adr = model.jnt_qposadr[ids]
         self.dof_adr = model.jnt_dofadr[ids]
+        # the joints are all of the model's, in order (a `chain_model`): q is the whole qpos and
+        # the site Jacobian has no other columns, so neither is gathered nor scattered
+        order = np.arange(len(ids))
+        self._whole = (
+            model.nq == model.nv == len(ids)
+            and np.array_equal(self.qpos_adr, order)
+            and np.array_equal(self.dof_adr, order)
+        )
         limited = model.jnt_limited[ids].astype(bool)
         self.lower = np.where(limited, model.jnt_range[ids, 0], -np.inf)
         self.upper = np.where(limited, model.jnt_range[ids, 1], np.inf)
+        self._lower_list, self._upper_list = self.lower.tolist(), self.upper.tolist()
         self._body_id = int(model.site_bodyid[self.site_id])
         self._site_conj = np.empty(4)  # the site's orientation in its body, conjugated
         mujoco.mju_negQuat(self._site_conj, model.site_quat[self.site_id])
-        self._site_jac = np.zeros((6, model.nv))  # position rows, then rotation rows
         self._jac = np.zeros((6, len(ids)))  # the IK joints' columns, rotation rows weighted
+        # position rows, then rotation rows, over every dof (the IK's own with `_whole`)
+        self._site_jac = self._jac if self._whole else np.zeros((6, model.nv))
         self._normal = np.zeros((6, 6))  # J J^T + damping^2 I, then its Cholesky factor
         self._err = np.zeros(6)  # position error, then (weighted) rotation vector error
         self._local_err = np.zeros(3)  # the rotation error in the body frame
@@ -113,6 +166,8 @@ class IKSolver:
     def __setstate__(self, state: dict) -> None:
         """Restore the buffers and rebuild their views."""
         self.__dict__.update(state)
+        if self._whole:
+            self._site_jac = self._jac  # one buffer, as __init__ made it
         self._make_views()
 
     def _bind(self, data: mujoco.MjData) -> None:
@@ -143,7 +198,8 @@ class IKSolver:
         """The site Jacobian over the IK joints, rotation rows scaled by `rot_weight` (6 x n)."""
         mujoco.mj_comPos(self.model, data)  # the Jacobian needs the com-based dof motions
         mujoco.mj_jacSite(self.model, data, self._jacp, self._jacr, self.site_id)
-        self._site_jac.take(self.dof_adr, axis=1, out=self._jac, mode="clip")
+        if not self._whole:
+            self._site_jac.take(self.dof_adr, axis=1, out=self._jac, mode="clip")
         np.multiply(self._jac_rot, rot_weight, out=self._jac_rot)
         return self._jac
 
@@ -168,7 +224,10 @@ class IKSolver:
 
     def _move_to(self, data: mujoco.MjData, q: np.ndarray) -> None:
         """Set the joints of the bound `data` to q and compute its kinematics."""
-        self._qpos[self.qpos_adr] = q
+        if self._whole:
+            self._qpos[:] = q
+        else:
+            self._qpos[self.qpos_adr] = q
         mujoco.mj_kinematics(self.model, data)
 
     def _iterate(
@@ -185,7 +244,10 @@ class IKSolver:
         self._weighted_rotation_error(rot_weight)
         dq = self._dls_step(jac, damped_eye, pull)
         lower, upper = self.lower, self.upper
-        if np.count_nonzero(q <= lower) or np.count_nonzero(q >= upper):
+        values = q.tolist()  # a float loop over a few joints beats four numpy calls
+        if any(map(float.__le__, values, self._lower_list)) or any(
+            map(float.__ge__, values, self._upper_list)
+        ):
             # joints on a limit that the step pushes further out are frozen, the step redone
             blocked = ((q <= lower) & (dq < 0.0)) | ((q >= upper) & (dq > 0.0))
             if blocked.any():
