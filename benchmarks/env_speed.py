@@ -2,8 +2,9 @@
 
 The raw rate replays each episode's controls through `mj_step(model, data, nstep=frame_skip)`
 (5 physics steps per env step) on the env's own model from the episode's start state, so both
-loops simulate identical states. Each mode runs `--episodes` seeded episodes; env and raw runs
-alternate `--repeats` times and the fastest run of each counts (the machine is shared). Three
+loops simulate identical states. Each mode runs `--episodes` seeded episodes `--repeats` times,
+each episode's env run followed at once by its raw replay; the median repeat's ratio counts and
+the range is printed beside it (the machine is shared and its speed drifts). Three
 modes: random actions; small random actions (0.2 x), where the physics is cheap and the Python
 overhead shows; and the scripted demonstration (contact-rich, cartesian target still while the
 hand closes). The reset time is printed for the superquadric planner and, where VGN's weights are
@@ -69,14 +70,26 @@ def _raw(env, controls: np.ndarray, start: np.ndarray) -> float:
     return time.perf_counter() - begin
 
 
-def _compare(env, seeds: range, scale: float | None, repeats: int) -> tuple[int, float, float]:
-    """Env steps, and the fastest env and raw seconds over `repeats` alternating runs."""
+def _compare(
+    env, seeds: range, scale: float | None, repeats: int
+) -> tuple[int, float, float, list[float]]:
+    """Env steps; env and raw seconds of the median repeat; each repeat's env / raw ratio.
+
+    Each episode's env run is followed at once by its raw replay, so that both halves of a
+    ratio see the same machine state (this VM's speed moves 2x within minutes).
+    """
     recorded = [_episode(env, seed, scale)[1:] for seed in seeds]
-    env_s, raw_s = [], []
+    runs = []
     for _ in range(repeats):
-        env_s.append(sum(_episode(env, seed, scale)[0] for seed in seeds))
-        raw_s.append(sum(_raw(env, controls, start) for controls, start in recorded))
-    return sum(len(controls) for controls, _ in recorded), min(env_s), min(raw_s)
+        env_s = raw_s = 0.0
+        for seed, (controls, start) in zip(seeds, recorded, strict=True):
+            env_s += _episode(env, seed, scale)[0]
+            raw_s += _raw(env, controls, start)
+        runs.append((env_s / raw_s, env_s, raw_s))
+    runs.sort()
+    _, env_s, raw_s = runs[len(runs) // 2]
+    steps = sum(len(controls) for controls, _ in recorded)
+    return steps, env_s, raw_s, [ratio for ratio, _, _ in runs]
 
 
 def _reset_ms(env, resets: int) -> float:
@@ -117,11 +130,12 @@ def main() -> None:
 
     seeds = range(args.episodes)
     for name, scale in MODES.items():
-        steps, env_s, raw_s = _compare(env, seeds, scale, args.repeats)
+        steps, env_s, raw_s, ratios = _compare(env, seeds, scale, args.repeats)
         print(
             f"{name:23s}: {steps} steps in {len(seeds)} episodes, env {steps / env_s:.0f} "
             f"steps/s, raw physics {steps / raw_s:.0f} steps/s, env cost / physics cost "
-            f"{env_s / raw_s:.2f} (target <= 1.3)"
+            f"{env_s / raw_s:.2f} (median of {len(ratios)}, range {ratios[0]:.2f}-"
+            f"{ratios[-1]:.2f}; target <= 1.3)"
         )
     env.close()
 

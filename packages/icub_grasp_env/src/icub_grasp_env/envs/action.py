@@ -38,14 +38,17 @@ class ActionMapping:
         self.ctrl_low = np.asarray(ctrl_low, dtype=np.float64)
         self.ctrl_high = np.asarray(ctrl_high, dtype=np.float64)
         self.dim = self.scales.size
+        self._scales_list = self.scales.tolist()  # the float loops' copies
+        self._low_list, self._high_list = self.ctrl_low.tolist(), self.ctrl_high.tolist()
         names = (motor.name for motor in motors)
         self.names = (*CARTESIAN_NAMES, *names)  # what each entry drives, for errors
 
     def scale(self, action: np.ndarray) -> np.ndarray:
         """The action (as float64) clipped to [-1, 1] times the step sizes (dx..droll, motors).
 
-        A float array of the right shape takes a path of four numpy calls (this runs every env
-        step); anything else is converted first. An action of another shape, or with a NaN or
+        A float array of the right shape is read as one list of floats and scaled in a float
+        loop (this runs every env step; for 15 entries that beats numpy's per-call cost);
+        anything else is converted first. An action of another shape, or with a NaN or
         infinite entry, raises `InvalidActionError` (a ValueError) naming it, before anything is
         changed: a NaN would otherwise reach MuJoCo's controls (and clipping would turn an inf
         into a full step).
@@ -56,12 +59,15 @@ class ActionMapping:
             or (action.dtype.kind != "f")
         ):
             action = self._as_array(action)
-        if not math.isfinite(action.sum()):  # a NaN or inf entry (or finite ones near 1e308)
+        values = action.tolist()
+        if not math.isfinite(sum(values)):  # a NaN or inf entry (or finite ones near 1e308)
             self._check_finite(action)
-        scaled = np.maximum(action, -1.0, dtype=np.float64)  # a new array
-        np.minimum(scaled, 1.0, out=scaled)
-        scaled *= self.scales
-        return scaled
+        return np.array(
+            [
+                -step if a < -1.0 else (step if a > 1.0 else a * step)
+                for a, step in zip(values, self._scales_list, strict=True)
+            ]
+        )
 
     def _as_array(self, action) -> np.ndarray:
         """The action as a float64 array of the action's shape, or `InvalidActionError`."""
@@ -90,10 +96,18 @@ class ActionMapping:
             )
 
     def finger_targets(self, scaled: np.ndarray, motor_positions: np.ndarray) -> np.ndarray:
-        """Motor targets: current motor positions plus the deltas, clipped to the control ranges."""
-        targets = motor_positions + scaled[CARTESIAN_DIM:]
-        np.maximum(targets, self.ctrl_low, out=targets)
-        return np.minimum(targets, self.ctrl_high, out=targets)
+        """Motor targets: current motor positions plus the deltas, clipped to the control ranges
+        (a float loop, as `scale`)."""
+        targets = [
+            low if t < low else (high if t > high else t)
+            for t, low, high in zip(
+                (np.asarray(motor_positions) + scaled[CARTESIAN_DIM:]).tolist(),
+                self._low_list,
+                self._high_list,
+                strict=True,
+            )
+        ]
+        return np.array(targets)
 
     def normalise(self, cartesian_delta: np.ndarray, motor_delta: np.ndarray) -> np.ndarray:
         """The action in [-1, 1] asking for these physical deltas (clipped beyond one step)."""
