@@ -38,8 +38,7 @@ class ActionMapping:
         self.ctrl_low = np.asarray(ctrl_low, dtype=np.float64)
         self.ctrl_high = np.asarray(ctrl_high, dtype=np.float64)
         self.dim = self.scales.size
-        self._scales_list = self.scales.tolist()  # the float loops' copies
-        self._low_list, self._high_list = self.ctrl_low.tolist(), self.ctrl_high.tolist()
+        self._scales_list = self.scales.tolist()  # the float loop's copy
         names = (motor.name for motor in motors)
         self.names = (*CARTESIAN_NAMES, *names)  # what each entry drives, for errors
 
@@ -96,18 +95,10 @@ class ActionMapping:
             )
 
     def finger_targets(self, scaled: np.ndarray, motor_positions: np.ndarray) -> np.ndarray:
-        """Motor targets: current motor positions plus the deltas, clipped to the control ranges
-        (a float loop, as `scale`)."""
-        targets = [
-            low if t < low else (high if t > high else t)
-            for t, low, high in zip(
-                (np.asarray(motor_positions) + scaled[CARTESIAN_DIM:]).tolist(),
-                self._low_list,
-                self._high_list,
-                strict=True,
-            )
-        ]
-        return np.array(targets)
+        """Motor targets: current motor positions plus the deltas, clipped to the control ranges."""
+        targets = motor_positions + scaled[CARTESIAN_DIM:]
+        np.maximum(targets, self.ctrl_low, out=targets)
+        return np.minimum(targets, self.ctrl_high, out=targets)
 
     def normalise(self, cartesian_delta: np.ndarray, motor_delta: np.ndarray) -> np.ndarray:
         """The action in [-1, 1] asking for these physical deltas (clipped beyond one step)."""
