@@ -19,6 +19,7 @@ _VIEWS = (
     "_jacp",
     "_jacr",
     "_jac_rot",
+    "_normal_flat",
     "_pos_err",
     "_rot_err",
     "_data",
@@ -149,13 +150,14 @@ class IKSolver:
         self._dual = np.zeros(6)  # (J J^T + damping^2 I)^-1 e
         self._dq = np.zeros(len(ids))  # the step
         self._body_target = np.zeros(4)  # track's body orientation that puts the site on target
-        self._damped_eye = (DAMPING**2) * _EYE6
+        self._damped_eye = ((DAMPING**2) * _EYE6).reshape(-1)  # flat, as `_dls_step` adds it
         self._make_views()
 
     def _make_views(self) -> None:
         """Views of the buffers' row blocks; no MjData bound yet."""
         self._jacp, self._jacr = self._site_jac[:3], self._site_jac[3:]
-        self._jac_rot = self._jac[3:]
+        self._jac_rot = self._jac[3:].reshape(-1)  # flat views, for MuJoCo's vector calls
+        self._normal_flat = self._normal.reshape(-1)
         self._pos_err, self._rot_err = self._err[:3], self._err[3:]
         self._data: mujoco.MjData | None = None
 
@@ -192,7 +194,7 @@ class IKSolver:
     def _weighted_rotation_error(self, rot_weight: float) -> None:
         """The error's rotation part: the body-frame error in world axes, times `rot_weight`."""
         mujoco.mju_rotVecQuat(self._rot_err, self._local_err, self._body_xquat)
-        np.multiply(self._rot_err, rot_weight, out=self._rot_err)
+        mujoco.mju_scl3(self._rot_err, self._rot_err, rot_weight)
 
     def _weighted_jacobian(self, data: mujoco.MjData, rot_weight: float) -> np.ndarray:
         """The site Jacobian over the IK joints, rotation rows scaled by `rot_weight` (6 x n)."""
@@ -200,7 +202,7 @@ class IKSolver:
         mujoco.mj_jacSite(self.model, data, self._jacp, self._jacr, self.site_id)
         if not self._whole:
             self._site_jac.take(self.dof_adr, axis=1, out=self._jac, mode="clip")
-        np.multiply(self._jac_rot, rot_weight, out=self._jac_rot)
+        mujoco.mju_scl(self._jac_rot, self._jac_rot, rot_weight)
         return self._jac
 
     def _dls_step(
@@ -210,11 +212,11 @@ class IKSolver:
 
         With the nullspace projector N = I - J^T (J J^T + l^2 I)^-1 J, the step with a pull is
         J^T (J J^T + l^2 I)^-1 (e - J pull) + pull; the 6x6 system is solved by Cholesky. The
-        step is written to the solver's step buffer.
+        step is written to the solver's step buffer; `damped_eye` is l^2 I, flat (36,).
         """
         normal, dual, dq = self._normal, self._dual, self._dq
         mujoco.mju_mulMatMatT(normal, jac, jac)
-        np.add(normal, damped_eye, out=normal)
+        mujoco.mju_addTo(self._normal_flat, damped_eye)
         mujoco.mju_cholFactor(normal, mujoco.mjMINVAL)
         mujoco.mju_cholSolve(dual, normal, self._err if pull is None else self._err - jac @ pull)
         mujoco.mju_mulMatTVec(dq, jac, dual)
@@ -260,7 +262,7 @@ class IKSolver:
             step = float(np.abs(dq).max())
             if step > max_step:
                 dq *= max_step / step
-        q += dq
+        mujoco.mju_addTo(q, dq)
         self._clamp(q)
 
     def _clamp(self, q: np.ndarray) -> None:
@@ -305,7 +307,7 @@ class IKSolver:
         self._clamp(q)
         body_target = np.empty(4)
         mujoco.mju_mulQuat(body_target, target_quat, self._site_conj)
-        damped_eye = (damping**2) * _EYE6
+        damped_eye = ((damping**2) * _EYE6).reshape(-1)
         iterations = 0
         while True:
             self._move_to(data, q)
