@@ -156,6 +156,15 @@ def test_the_chain_model_puts_the_site_where_the_full_model_does(arm) -> None:
         np.testing.assert_allclose(data.site_xmat[0].reshape(3, 3), rot, rtol=0, atol=1e-12)
 
 
+def test_a_chain_through_a_free_joint_is_refused() -> None:
+    floating = mujoco.MjModel.from_xml_string(
+        '<mujoco><worldbody><body><freejoint name="float"/><geom size="0.1"/>'
+        '<site name="tip"/></body></worldbody></mujoco>'
+    )
+    with pytest.raises(ValueError, match=r"hinge and slide joints; not these: \['float'\]"):
+        chain_model(floating, "tip")
+
+
 def test_ik_on_the_chain_model_takes_the_full_models_steps(arm) -> None:
     model, solver = arm
     chain = chain_model(model, "tool")

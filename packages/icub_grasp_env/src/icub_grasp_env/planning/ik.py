@@ -42,6 +42,14 @@ def chain_model(model: mujoco.MjModel, site: int | str) -> mujoco.MjModel:
     while body != 0:
         chain.append(body)
         body = int(model.body_parentid[body])
+    joints = [
+        j
+        for b in chain
+        for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b])
+    ]
+    bad = [model.joint(j).name for j in joints if model.jnt_type[j] not in _ONE_DOF_JOINTS]
+    if bad:
+        raise ValueError(f"chain_model takes chains of hinge and slide joints; not these: {bad}")
     spec = mujoco.MjSpec()
     spec.compiler.degree = False  # the compiled model's values are radians
     parent = spec.worldbody
