@@ -68,11 +68,12 @@ def test_twin_critic_members_are_independent_mlps() -> None:
 @pytest.mark.parametrize("terminated", [0.0, 1.0])
 @pytest.mark.parametrize("backward", ["manual", "autograd"])
 @pytest.mark.parametrize("n_step", [False, True])
+@pytest.mark.parametrize("td_target_max", [None, 0.0])
 def test_critic_loss_uses_min_of_target_critics_and_entropy_term(
-    terminated: float, backward: str, n_step: bool
+    terminated: float, backward: str, n_step: bool, td_target_max: float | None
 ) -> None:
     torch.manual_seed(0)
-    agent = small_agent(gamma=0.9, backward=backward)
+    agent = small_agent(gamma=0.9, backward=backward, td_target_max=td_target_max)
     before = copy.deepcopy(agent)
     batch = random_batch(terminated=terminated)
     horizon = torch.tensor([1.0, 2.0, 3.0, 1.0, 2.0, 3.0, 1.0, 2.0])
@@ -88,6 +89,9 @@ def test_critic_loss_uses_min_of_target_critics_and_entropy_term(
         soft = torch.minimum(q_next[0], q_next[1]) - alpha * next_logp
         discount = 0.9**horizon if n_step else 0.9
         target = batch.rewards + discount * (1 - terminated) * soft
+        if td_target_max is not None:  # the bound cuts some of these rows' targets, not all
+            assert 0 < int((target > td_target_max).sum()) < len(target)
+            target = target.clamp(max=td_target_max)
         q = before.critic(torch.cat([batch.obs, batch.actions], -1))
     expected = ((q[0] - target) ** 2).mean() + ((q[1] - target) ** 2).mean()
     torch.testing.assert_close(losses["critic_loss"], expected)

@@ -146,6 +146,14 @@ class Config:
         "actions the data lacks stay bounded instead of running away; the update then uses "
         "autograd (the hand-written backward has no LayerNorm); false: the paper",
     )
+    td_target_max: float | None = _f(
+        None,
+        "upper bound of the critics' TD targets: the largest return the task can give, so that "
+        "Q cannot run away above what any episode earns (ICubGrasp: under 150, 1000 x 13 cm of "
+        "lift, 5 fingertips and the success's 1, docs/task.md section 5); none: unbounded, the "
+        "paper",
+        Allowed(lambda v: v is None or math.isfinite(v), "a finite number or none"),
+    )
     device: str = _f(
         "auto", "torch device: cpu, cuda, cuda:N or auto (cuda when available)", DEVICES
     )

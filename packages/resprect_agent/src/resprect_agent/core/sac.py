@@ -184,6 +184,22 @@ class SAC:
         sample, _, mean = self.actor(x)
         return (mean if deterministic else sample)[0].cpu().numpy()
 
+    def td_target(
+        self,
+        batch: Batch,
+        next_q: torch.Tensor,
+        next_log_prob: torch.Tensor,
+        alpha: torch.Tensor,
+    ) -> torch.Tensor:
+        """The soft TD target r + discount * (min Q'(s', a') - alpha log pi(a'|s')), clipped
+        at ``td_target_max`` when the config sets one."""
+        soft_next = next_q.min(0).values - alpha * next_log_prob
+        discount = batch.discount(self.config.gamma)
+        target = batch.rewards + discount * (1 - batch.terminated) * soft_next
+        if self.config.td_target_max is not None:
+            target = target.clamp(max=self.config.td_target_max)
+        return target
+
     def update(self, batch: Batch) -> dict[str, torch.Tensor]:
         """One gradient step of critics, actor and alpha, then polyak-average the targets."""
         if self.config.backward == "autograd" or self.critic.layer_norm:
@@ -205,9 +221,7 @@ class SAC:
         )
         (next_action, action), (next_log_prob, log_prob) = actions.split(n), log_probs.split(n)
         next_q, _ = self.critic_target.q(self.critic_inputs(batch.next_obs, next_action), dtype)
-        soft_next = next_q.min(0).values - alpha * next_log_prob
-        discount = batch.discount(self.config.gamma)
-        target = batch.rewards + discount * (1 - batch.terminated) * soft_next
+        target = self.td_target(batch, next_q, next_log_prob, alpha)
 
         # critic loss: the sum over the critics of each one's mean squared TD error
         q, tapes = self.critic.q(self.critic_inputs(batch.obs, batch.actions), dtype)

@@ -21,15 +21,13 @@ def critic_step(agent: SAC, batch: Batch):
 
     a' ~ pi(s') and a ~ pi(s) come from one draw of the noise, in the manual update's order.
     """
-    config, inputs, dtype, n = agent.config, agent.critic_inputs, agent._dtype(), len(batch.obs)
+    inputs, dtype, n = agent.critic_inputs, agent._dtype(), len(batch.obs)
     alpha = agent.log_alpha.detach().exp()
     actions, log_probs, tape = agent.actor.sample(torch.cat([batch.next_obs, batch.obs]), dtype)
     (next_action, action), (next_log_prob, log_prob) = actions.split(n), log_probs.split(n)
     with torch.no_grad():
         next_q, _ = agent.critic_target.q(inputs(batch.next_obs, next_action), dtype)
-        soft_next = next_q.min(0).values - alpha * next_log_prob
-        discount = batch.discount(config.gamma)
-        target = batch.rewards + discount * (1 - batch.terminated) * soft_next
+        target = agent.td_target(batch, next_q, next_log_prob, alpha)
 
     q, _ = agent.critic.q(inputs(batch.obs, batch.actions), dtype)
     critic_loss = (q - target).square().mean(1).sum()
