@@ -99,6 +99,13 @@ def test_method_set_changes_only_that_methods_trials(tmp_path) -> None:
     steps = {(t.method, t.seed): t.values["total_timesteps"] for t in trials}
     assert steps == {("sac", 0): 600, ("sac", 1): 600, ("gpayn", 0): 1800, ("gpayn", 1): 1800}
     assert all(t.values["gamma"] == 0.9 for t in trials)  # [set] still applies to both
+    # every method's seed 0 starts before any seed 1: a grid stopped early compares them all
+    assert [(t.seed, t.method) for t in trials] == [
+        (0, "sac"),
+        (0, "gpayn"),
+        (1, "sac"),
+        (1, "gpayn"),
+    ]
 
 
 def test_unknown_object_is_one_line(tmp_path, capsys) -> None:

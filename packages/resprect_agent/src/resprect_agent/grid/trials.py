@@ -70,7 +70,9 @@ def _text(value: Any) -> str:
 
 
 def expand(spec: GridSpec) -> list[Trial]:
-    """The base trials, then every (method, object, planner, preset, seed) of the grid."""
+    """The base trials, then every (seed, method, object, planner, preset) of the grid, in that
+    order (the order they start in): every method's trials of one seed before the next seed's,
+    so that a grid stopped early still compares every method."""
     runs = spec.out.resolve() / "runs"
     common = {"env": spec.env, "max_episode_steps": spec.max_episode_steps}
     trials = [
@@ -78,8 +80,8 @@ def expand(spec: GridSpec) -> list[Trial]:
               **common, in_report=False)
         for b in spec.bases.values()
     ]  # fmt: skip
-    axes = (spec.methods, spec.objects, spec.planners, spec.presets, spec.seeds)
-    for method, obj, planner, preset, seed in itertools.product(*axes):
+    axes = (spec.seeds, spec.methods, spec.objects, spec.planners, spec.presets)
+    for seed, method, obj, planner, preset in itertools.product(*axes):
         needs = get_method(method).needs_base
         after = spec.base if needs and spec.base in spec.bases else None
         base = str(runs / after) if after else (spec.base if needs else None)
