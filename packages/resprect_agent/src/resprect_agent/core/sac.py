@@ -191,8 +191,8 @@ class SAC:
         next_log_prob: torch.Tensor,
         alpha: torch.Tensor,
     ) -> torch.Tensor:
-        """The soft TD target r + discount * (min Q'(s', a') - alpha log pi(a'|s')), clipped
-        at ``td_target_max`` when the config sets one."""
+        """The soft TD target r + discount * (min Q'(s', a') - alpha log pi(a'|s')), the
+        bootstrap dropped after a terminal step, clipped at ``td_target_max`` when set."""
         soft_next = next_q.min(0).values - alpha * next_log_prob
         discount = batch.discount(self.config.gamma)
         target = batch.rewards + discount * (1 - batch.terminated) * soft_next
