@@ -5,7 +5,7 @@ Per reset: the head camera's depth (object and table pixels; the robot's are dro
 into a 0.3 m TSDF cube of 40^3 voxels laid out as in VGN's training scenes (the table 5 cm above
 the cube's floor, the cube centred on the bounding box of the head camera's segmented object
 cloud; `planning.tsdf`). VGN's network predicts grasp quality, orientation and width per voxel
-(`planning.vgn_net`) and VGN's detection gives the parallel-jaw grasps above quality 0.7, its
+(`planning.vgn_net`) and VGN's detection gives the parallel-jaw grasps above quality 0.5, its
 local maxima first, then its grid of every second voxel (`planning.vgn_detect`). Each grasp
 becomes two hand poses (`planning.jaw_to_hand`: palm towards the object, the thumb opposing the
 fingers across the jaw); those the right arm all but never reaches are skipped
@@ -17,10 +17,14 @@ orientations go to the reset, which runs the same IK and pregrasp steps as for s
 takes the first pose the arm reaches.
 
 Choices against VGN's defaults, each measured on the six proxies VGN grasps (20 seeded
-single-placement resets each; the right arm reaches few of VGN's orientations): quality 0.7, the
-threshold of the authors' VGN adapter (with VGN's 0.9, 1 to 16 of 20 resets per proxy found a
-reachable grasp, the bleach bottle 1), and the grid grasps (without them, 1 to 15 of 20); with
-both, 20 of 20 on each.
+single-placement resets each; the right arm reaches few of VGN's orientations): a quality
+threshold below VGN's 0.9 (with 0.9, 1 to 16 of 20 resets per proxy found a reachable grasp, the
+bleach bottle 1), and the grid grasps (without them, 1 to 15 of 20); with both at the authors'
+adapter's 0.7, 20 of 20 on each. The threshold is 0.5: at 0.7 few level grasps of the tall
+bottles remain, and most of what the arm then reaches are top grasps, which drop them (all 8 of
+the bleach bottle's in 30 episodes). Scripted lifts of 30 episodes per proxy, seeds 100-129, at
+0.5 against 0.7: sugar box 17 / 16, soup can 21 / 20, mustard bottle 17 / 14, pudding box 23 /
+23, potted meat can 11 / 10, bleach bottle 11 / 8, drill 1 / 1.
 
 Ranking (scripted lifts of 25 episodes, seeds 100-124, benchmarks/grasp_physics.py's episode):
 in VGN's order the mustard bottle / potted meat can / bleach bottle / drill / soup can lifted

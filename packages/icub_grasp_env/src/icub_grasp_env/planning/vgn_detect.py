@@ -22,7 +22,7 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial.transform import Rotation
 
-QUALITY_THRESHOLD = 0.7
+QUALITY_THRESHOLD = 0.5
 SMOOTHING_SIGMA = 1.0
 NMS_SIZE = 3
 SURFACE_BAND = 2  # voxels of dilation from the free side of surfaces
