@@ -24,7 +24,11 @@ adapter's 0.7, 20 of 20 on each. The threshold is 0.5: at 0.7 few level grasps o
 bottles remain, and most of what the arm then reaches are top grasps, which drop them (all 8 of
 the bleach bottle's in 30 episodes). Scripted lifts of 30 episodes per proxy, seeds 100-129, at
 0.5 against 0.7: sugar box 17 / 16, soup can 21 / 20, mustard bottle 17 / 14, pudding box 23 /
-23, potted meat can 11 / 10, bleach bottle 11 / 8, drill 1 / 1.
+23, potted meat can 11 / 10, bleach bottle 11 / 8, drill 1 / 1. Ranking also the poses whose
+palm lies 3 cm or more below the cloud's centre first (as the superquadric grasps that lift)
+lifted the bleach bottle 13 and the mustard bottle 18 but the soup can 15, and on seeds 0-49
+(measured once, before that soup figure) the soup can 0.40 and the pudding box 0.56, so it is not
+used.
 
 Ranking (scripted lifts of 25 episodes, seeds 100-124, benchmarks/grasp_physics.py's episode):
 in VGN's order the mustard bottle / potted meat can / bleach bottle / drill / soup can lifted
