@@ -121,23 +121,73 @@ def test_track_is_one_solve_iteration_bit_for_bit(arm) -> None:
         error = solver.track(track_data, pos, quat, tracked)
         np.testing.assert_array_equal(tracked, expected.qpos)
         assert error == expected.pos_error
-        np.testing.assert_array_equal(track_data.site_xpos, solve_data.site_xpos)
         steps += expected.iterations
+    np.testing.assert_array_equal(track_data.qpos, mujoco.MjData(model).qpos)  # only read
     assert 20 <= steps < 30  # most cases step, the ones on target do not
 
 
-def test_track_from_its_own_kinematics_skips_nothing_it_needs(arm) -> None:
-    model, solver = arm
-    fresh, chained = mujoco.MjData(model), mujoco.MjData(model)
-    rng = np.random.default_rng(4)
-    q = solver.solve(chained, *_site_pose(model, solver, HOME), HOME, max_iters=0).qpos
-    for _ in range(20):  # solve and each track leave the data's kinematics at their q
-        pos, rot = _site_pose(model, solver, q + rng.normal(scale=0.02, size=7))
-        quat = Rotation.from_matrix(rot).as_quat(scalar_first=True)
-        q_fresh = q.copy()
-        expected = solver.track(fresh, pos, quat, q_fresh)
-        assert solver.track(chained, pos, quat, q, at_q=True) == expected
-        np.testing.assert_array_equal(q, q_fresh)
+# A chain with what the test arm lacks: a slide, joint anchors off the body origin, qpos0 != 0
+# (a ref), a rotated site, and a hinge on the chain that IK does not move.
+ODD_CHAIN = """
+<mujoco>
+  <compiler angle="radian"/>
+  <worldbody>
+    <body pos="0.1 0 0.4" quat="0.9 0.1 0.3 0.2">
+      <joint name="fixed" axis="1 0 0" range="-1 1"/><geom size="0.02"/>
+      <body pos="0 0.05 0.1">
+        <joint name="lift" type="slide" axis="0 0.6 0.8" range="-0.2 0.2" ref="0.05"/>
+        <geom size="0.02"/>
+        <body pos="0 0 0.2" quat="0.7 0 0.7 0">
+          <joint name="elbow" axis="0 1 0" pos="0.03 0 -0.02" range="-2 2" ref="0.4"/>
+          <joint name="twist" axis="0 0 1" pos="0 0.01 0" range="-2 2"/><geom size="0.02"/>
+          <body pos="0.25 0 0">
+            <joint name="wrist" axis="1 1 0" pos="-0.02 0 0.01" range="-2 2"/><geom size="0.02"/>
+            <site name="tip" pos="0.05 0.02 0" quat="0.8 0.6 0 0"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+ODD_JOINTS = ["lift", "elbow", "twist", "wrist"]
+
+
+def test_errors_are_those_of_mujocos_kinematics_on_any_chain() -> None:
+    model = mujoco.MjModel.from_xml_string(ODD_CHAIN)
+    solver = IKSolver(model, "tip", ODD_JOINTS)
+    data, reference, rng = mujoco.MjData(model), mujoco.MjData(model), np.random.default_rng(7)
+    target_pos, target_rot = np.array([0.3, 0.1, 0.5]), Rotation.from_rotvec([0.3, -0.2, 1.0])
+    for _ in range(20):
+        fixed, q = rng.uniform(-1, 1), rng.uniform(solver.lower, solver.upper)
+        data.qpos[0] = reference.qpos[0] = fixed  # read from the data: IK does not move it
+        reference.qpos[solver.qpos_adr] = q
+        mujoco.mj_kinematics(model, reference)
+        result = solver.solve(data, target_pos, target_rot.as_matrix(), q, max_iters=0)
+        site_rot = reference.site_xmat[0].reshape(3, 3)
+        assert result.pos_error == pytest.approx(
+            np.linalg.norm(target_pos - reference.site_xpos[0]), abs=1e-12
+        )
+        assert result.rot_error == pytest.approx(
+            np.linalg.norm(rotation_error(target_rot.as_matrix(), site_rot)), abs=1e-9
+        )
+
+
+def test_solves_on_a_chain_with_slides_offsets_and_a_fixed_joint() -> None:
+    model = mujoco.MjModel.from_xml_string(ODD_CHAIN)
+    solver = IKSolver(model, "tip", ODD_JOINTS)
+    rng = np.random.default_rng(8)
+    for _ in range(10):
+        data = mujoco.MjData(model)
+        data.qpos[0] = rng.uniform(-1, 1)
+        q_true = rng.uniform(solver.lower, solver.upper) * 0.8
+        data.qpos[solver.qpos_adr] = q_true
+        mujoco.mj_kinematics(model, data)
+        pos, rot = data.site_xpos[0].copy(), data.site_xmat[0].reshape(3, 3).copy()
+        start = np.clip(q_true + rng.normal(scale=0.1, size=4), solver.lower, solver.upper)
+        result = solver.solve(data, pos, rot, start, max_iters=100)
+        assert result.converged and result.iterations < 20
+        np.testing.assert_allclose(data.site_xpos[0], pos, atol=2e-4)  # left at the solution
 
 
 def test_the_chain_model_puts_the_site_where_the_full_model_does(arm) -> None:

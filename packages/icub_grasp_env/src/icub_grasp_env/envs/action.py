@@ -8,6 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 
 from icub_grasp_env.errors import InvalidActionError
 from icub_grasp_env.robot.description import RobotDescription
@@ -17,6 +18,7 @@ CARTESIAN_DIM = 6
 CARTESIAN_NAMES = ("x", "y", "z", "yaw", "pitch", "roll")
 POSITION_STEP = 0.002  # m per unit action along x, y, z
 ROTATION_STEP = 0.01  # rad per unit action of yaw, pitch, roll
+_COMPILED_DTYPES = (np.dtype(np.float32), np.dtype(np.float64))  # others are converted first
 
 
 def action_space(robot: RobotDescription) -> spaces.Box:
@@ -30,6 +32,17 @@ def action_scales(motors: Sequence[HandMotor]) -> np.ndarray:
     return np.array([POSITION_STEP] * 3 + [ROTATION_STEP] * 3 + steps, dtype=np.float64)
 
 
+@njit(cache=True)
+def _clipped_scale(action: np.ndarray, scales: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Each entry clipped to [-1, 1] times its scale, and whether the entries' sum is finite."""
+    out, total = np.empty(scales.shape[0]), 0.0
+    for i in range(scales.shape[0]):
+        a, step = float(action[i]), scales[i]
+        total += a
+        out[i] = -step if a < -1.0 else (step if a > 1.0 else a * step)
+    return out, math.isfinite(total)
+
+
 class ActionMapping:
     """Turns a normalised action into a cartesian target increment and clipped motor targets."""
 
@@ -38,35 +51,28 @@ class ActionMapping:
         self.ctrl_low = np.asarray(ctrl_low, dtype=np.float64)
         self.ctrl_high = np.asarray(ctrl_high, dtype=np.float64)
         self.dim = self.scales.size
-        self._scales_list = self.scales.tolist()  # the float loop's copy
         names = (motor.name for motor in motors)
         self.names = (*CARTESIAN_NAMES, *names)  # what each entry drives, for errors
 
     def scale(self, action: np.ndarray) -> np.ndarray:
         """The action (as float64) clipped to [-1, 1] times the step sizes (dx..droll, motors).
 
-        A float array of the right shape is read as one list of floats and scaled in a float
-        loop (this runs every env step; for 15 entries that beats numpy's per-call cost);
-        anything else is converted first. An action of another shape, or with a NaN or
-        infinite entry, raises `InvalidActionError` (a ValueError) naming it, before anything is
-        changed: a NaN would otherwise reach MuJoCo's controls (and clipping would turn an inf
+        A float array of the right shape goes straight to the compiled loop (this runs every
+        env step); anything else is converted first. An action of another shape, or with a NaN
+        or infinite entry, raises `InvalidActionError` (a ValueError) naming it, before anything
+        is changed: a NaN would otherwise reach MuJoCo's controls (and clipping would turn an inf
         into a full step).
         """
         if (
             type(action) is not np.ndarray
             or action.shape != self.scales.shape
-            or (action.dtype.kind != "f")
+            or action.dtype not in _COMPILED_DTYPES
         ):
             action = self._as_array(action)
-        values = action.tolist()
-        if not math.isfinite(sum(values)):  # a NaN or inf entry (or finite ones near 1e308)
+        scaled, finite = _clipped_scale(action, self.scales)
+        if not finite:  # a NaN or inf entry (or finite ones near 1e308)
             self._check_finite(action)
-        return np.array(
-            [
-                -step if a < -1.0 else (step if a > 1.0 else a * step)
-                for a, step in zip(values, self._scales_list, strict=True)
-            ]
-        )
+        return scaled
 
     def _as_array(self, action) -> np.ndarray:
         """The action as a float64 array of the action's shape, or `InvalidActionError`."""

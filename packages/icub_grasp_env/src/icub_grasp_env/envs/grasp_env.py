@@ -317,7 +317,6 @@ class ICubGraspEnv(gym.Env):
         self._ik_error = self._ik.solve(  # the start's residual error, without moving the arm
             self._ik_data, self._target_pos, self._target_quat, self._arm_q, max_iters=0
         ).pos_error
-        self._ik_at_arm_q = True  # the IK data's kinematics are those of the arm's servo targets
         self._initial_height = float(data.qpos[self._obj_z])
         self._up_body = up_in_body(self._object_mat)
         self._prev_contacts = self._touch.flags(data).count(1.0)
@@ -377,16 +376,13 @@ class ICubGraspEnv(gym.Env):
     def _track_target(self) -> None:
         """One warm-started IK step to the cartesian target; the arm servos take it unless failed.
 
-        The step runs from the last solution, whose kinematics the IK data holds after a success.
+        The step runs from the last solution (the arm's servo targets).
         """
         q = self._ik_q
         q[:] = self._arm_q
         ypr_to_quat(self._target_ypr, out=self._target_quat)
-        self._ik_error = self._ik.track(
-            self._ik_data, self._target_pos, self._target_quat, q, at_q=self._ik_at_arm_q
-        )
-        self._ik_at_arm_q = self._ik_error <= self.rule.ik_tolerance
-        if self._ik_at_arm_q:
+        self._ik_error = self._ik.track(self._ik_data, self._target_pos, self._target_quat, q)
+        if self._ik_error <= self.rule.ik_tolerance:
             self._arm_q, self._ik_q = q, self._arm_q
             self._ctrl[self._arm] = q
 

@@ -1,7 +1,7 @@
 """Yaw/pitch/roll (intrinsic z-y'-x'') conversions for the hand's cartesian pose.
 
-Scalar `math` on purpose: these run every env step on 3x3 matrices, where numpy's per-call
-overhead would dominate.
+Scalar `math` on purpose (the quaternion's compiled): these run every env step on 3x3
+matrices, where numpy's per-call overhead would dominate.
 """
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import mujoco
 import numpy as np
+from numba import njit
 
 
 def ypr_to_matrix(ypr: np.ndarray) -> np.ndarray:
@@ -27,13 +27,25 @@ def ypr_to_matrix(ypr: np.ndarray) -> np.ndarray:
     )
 
 
+@njit(cache=True)
+def _ypr_quat(ypr: np.ndarray, out: np.ndarray) -> None:
+    """qz(yaw) qy(pitch) qx(roll) into `out` (compiled: it runs every env step)."""
+    cy, sy = math.cos(0.5 * ypr[0]), math.sin(0.5 * ypr[0])
+    cp, sp = math.cos(0.5 * ypr[1]), math.sin(0.5 * ypr[1])
+    cr, sr = math.cos(0.5 * ypr[2]), math.sin(0.5 * ypr[2])
+    out[0] = cy * cp * cr + sy * sp * sr
+    out[1] = cy * cp * sr - sy * sp * cr
+    out[2] = cy * sp * cr + sy * cp * sr
+    out[3] = sy * cp * cr - cy * sp * sr
+
+
 def ypr_to_quat(ypr: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of Rz(yaw) @ Ry(pitch) @ Rx(roll), in one MuJoCo call.
+    """Unit quaternion (w, x, y, z) of Rz(yaw) @ Ry(pitch) @ Rx(roll).
 
     `out` (float64, (4,)) receives it when given, saving an allocation every env step.
     """
     quat = np.empty(4) if out is None else out
-    mujoco.mju_euler2Quat(quat, ypr, "zyx")  # the binding converts any 3 numbers to float64
+    _ypr_quat(np.asarray(ypr, dtype=float), quat)
     return quat
 
 
