@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 import gymnasium as gym
@@ -83,3 +84,26 @@ def test_a_comma_list_of_objects_is_the_env_list() -> None:
     env = make_env(EnvSpec(obj="sugar_box,power_drill"))
     assert env.unwrapped.object_names == ["sugar_box", "power_drill"]
     env.close()
+
+
+def test_object_pose_obs_adds_the_true_pose_and_a_base_must_match(tmp_path, icub_base, capsys):
+    from resprect_agent.core.checkpoint import Checkpoint
+
+    pose_run = tmp_path / "pose"
+    assert icub_run(pose_run, "sac", "--set", "object_pose_obs=true", steps=50) == 0
+    config = json.loads((pose_run / "config.json").read_text())
+    assert config["object_pose_obs"] and config["env"]["privileged"]
+    assert Checkpoint.load(pose_run / "checkpoints" / "last.pt").spaces.obs["object_pose"] == [7]
+    capsys.readouterr()
+    no_pose_base = ["--base", str(icub_base), "--set", "object_pose_obs=true"]
+    assert icub_run(tmp_path / "resprect", "resprect", *no_pose_base, steps=50) == 2
+    err = capsys.readouterr().err
+    assert "add --set object_pose_obs=False as it was" in err and err.count("\n") == 1, err
+    assert not (tmp_path / "resprect").exists()
+
+
+def test_ppo_refuses_object_pose_obs(tmp_path, capsys) -> None:
+    code = icub_run(tmp_path / "ppo", "ppo", *PPO, "--set", "object_pose_obs=true", steps=100)
+    err = capsys.readouterr().err
+    assert code == 2 and "ppo_privileged_critic" in err and err.count("\n") == 1, err
+    assert not (tmp_path / "ppo").exists()

@@ -193,6 +193,12 @@ class Config:
         "matrix to the observation (hand_frame=True; derived from cartesian and "
         "superquadric_center, no new information); off: the authors' keys (the paper)",
     )
+    object_pose_obs: bool = _f(
+        False,
+        "ICubGrasp envs: add the object's true pose (object_pose: position and wxyz quaternion) "
+        "to the observation, a stand-in for the object the paper's visual features see when a "
+        "run has none; off: the authors' state keys (the paper observes features too)",
+    )
     ik_failure: str = _f(
         "terminate",
         "ICubGrasp envs: what a target out of the arm's reach does: terminate the episode (the "

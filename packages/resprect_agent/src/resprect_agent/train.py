@@ -214,9 +214,15 @@ def train(
         if method.needs_base and args.base is None:
             print(f"no --base given: the shipped base {DEFAULT_BASE!r} ({SHIPPED_README})")
         base = Checkpoint.load(base_path(args.base or DEFAULT_BASE)) if method.needs_base else None
+    if isinstance(method, PPOMethod) and config.object_pose_obs:
+        raise ConfigError(
+            "object_pose_obs is for the SAC methods: ppo's policy never sees the pose; "
+            "use --set ppo_privileged_critic=true to give it to ppo's critic"
+        )
     spec = EnvSpec(
         args.env, args.obj, args.max_episode_steps, args.features, args.weights,
         config.hand_frame_obs, config.ik_failure, config.grasp_planner, config.vgn_weights or None,
+        config.object_pose_obs,
     )  # fmt: skip
     seed_everything(args.seed)
     device = resolve_device(config.device)

@@ -13,6 +13,9 @@ from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.networks import Actor
 from resprect_agent.errors import SpaceMismatchError
 
+OPTION_KEYS = {"center_in_hand": "hand_frame_obs", "object_pose": "object_pose_obs"}  # config
+# options that add an ICubGrasp observation key: a checkpoint's keys say how it was set
+
 
 def check_spaces(
     recorded: Spaces, flatten: ObsFlattener, action_space: gym.spaces.Box, what: str
@@ -20,9 +23,11 @@ def check_spaces(
     """Raise a one-line error when a checkpoint's spaces differ from the env's."""
     mine = Spaces.of(flatten, action_space)
     if recorded.obs != mine.obs:
-        hint = ""
-        if ("center_in_hand" in recorded.obs) != ("center_in_hand" in mine.obs):
-            hint = f"; add --set hand_frame_obs={'center_in_hand' in recorded.obs} as it was"
+        hint = "".join(
+            f"; add --set {option}={key in recorded.obs} as it was"
+            for key, option in OPTION_KEYS.items()
+            if (key in recorded.obs) != (key in mine.obs)
+        )
         raise SpaceMismatchError(
             f"{what}: observation space {recorded.obs} does not match the env's {mine.obs}{hint}"
         )
