@@ -12,11 +12,14 @@ Run: MUJOCO_GL=egl python examples/grasp_alignment.py [--checkpoint procedural] 
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 from icub_grasp_env.demonstrations import DemonstrationPolicy
+from icub_grasp_env.errors import IcubGraspError
 from resprect_agent import TrainedPolicy
 from resprect_agent.bases import base_path
+from resprect_agent.errors import ResprectError
 
 BINS = ((0.0, 0.005), (0.005, 0.01), (0.01, np.inf))  # m of |x| offset
 
@@ -38,6 +41,7 @@ def episode(env, act, seed: int, demo: DemonstrationPolicy | None) -> tuple[str,
 
 
 def main() -> None:
+    """Print each episode's end and offset, then the lift rate by offset."""
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--checkpoint", default="procedural", help="shipped base name or checkpoint")
     p.add_argument("--obj", default="bleach_cleanser")
@@ -68,4 +72,7 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except (ResprectError, IcubGraspError) as err:  # a wrong checkpoint or object name
+        sys.exit(f"error: {err}")

@@ -13,8 +13,8 @@ from resprect_agent.core.flatten import ObsFlattener
 from resprect_agent.core.networks import Actor
 from resprect_agent.errors import SpaceMismatchError
 
-OPTION_KEYS = {"center_in_hand": "hand_frame_obs", "object_pose": "object_pose_obs"}  # config
-# options that add an ICubGrasp observation key: a checkpoint's keys say how it was set
+# the config options that add an ICubGrasp observation key: a checkpoint's keys say how it was set
+OPTION_KEYS = {"center_in_hand": "hand_frame_obs", "object_pose": "object_pose_obs"}
 
 
 def check_spaces(
