@@ -100,6 +100,8 @@ def test_round_trip_through_plain_values() -> None:
         ("device=gpu", "'device' in --set: 'gpu' is not allowed; use cpu, cuda, cuda:N or auto"),
         ("backward=jax", "'backward' in --set: 'jax' is not allowed; use one of manual, autograd"),
         ("ik_failure=stop", "'ik_failure' in --set: 'stop' is not allowed; use one of terminate"),
+        ("td_target_max=inf", "'td_target_max' in --set: 'inf' is not allowed; use a finite"),
+        ("td_target_max=max", "'max' is not allowed; use a finite number, task or none"),
     ],
 )
 def test_values_out_of_range_fail_at_load_naming_key_value_and_range(override, message) -> None:
@@ -116,6 +118,13 @@ def test_a_file_value_out_of_range_names_the_file_and_direct_configs_are_checked
     with pytest.raises(ConfigError, match="'hidden_sizes' in Config: \\(\\) is not allowed"):
         Config(hidden_sizes=())
     assert load_config("cpu", overrides=["target_entropy=none", "device=cuda:1"]).device == "cuda:1"
+
+
+@pytest.mark.parametrize(
+    ("value", "read"), [("150", 150.0), ("task", "task"), ("TASK", "task"), ("none", None)]
+)
+def test_td_target_max_reads_a_number_task_or_none(value, read) -> None:
+    assert load_config("cpu", overrides=[f"td_target_max={value}"]).td_target_max == read
 
 
 def test_describe_names_the_allowed_values() -> None:

@@ -208,6 +208,17 @@ def test_residual_scale_bounds_the_residual_not_the_total_action(method, base_ch
         torch.testing.assert_close(agent.critic_inputs.low, torch.as_tensor(low))
 
 
+@pytest.mark.parametrize("max_return", [None, 42.0])
+def test_td_target_max_task_takes_the_env_bound(max_return, base_checkpoint) -> None:  # noqa: F811
+    m, ctx = method_and_context("resprect", base_checkpoint, td_target_max="task")
+    inner = gym.make(DICT_PENDULUM)
+    if max_return is not None:  # an env that declares its largest return, as ICubGrasp does
+        inner.unwrapped.max_return = max_return
+    env = m.wrap_env(inner, ctx)
+    agent = m.make_agent(ObsFlattener(env.observation_space), env, ctx)
+    assert agent.config.td_target_max == max_return and ctx.config.td_target_max == "task"
+
+
 @pytest.mark.parametrize("method", ["resprect", "finetune"])
 def test_a_base_without_critic_layer_norm_is_refused(method, base_checkpoint) -> None:  # noqa: F811
     base = load_checkpoint(base_checkpoint)

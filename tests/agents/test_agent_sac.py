@@ -122,6 +122,14 @@ def test_target_entropy_none_means_minus_action_dim() -> None:
     assert small_agent(target_entropy=None).target_entropy == -2.0
 
 
+def test_a_residual_target_entropy_is_per_unit_of_the_residual_bound() -> None:
+    config = Config(hidden_sizes=(16, 16), target_entropy=-15.0, residual_scale=0.1)
+    bound = 0.1 * np.ones(15)
+    residual = SAC(4, -bound, bound, config, CPU, residual=True)
+    assert math.isclose(residual.target_entropy, -15.0 + 15 * math.log(0.1), rel_tol=1e-9)
+    assert SAC(4, -bound, bound, config, CPU).target_entropy == -15.0  # not a residual actor
+
+
 def test_critics_stay_trainable_and_targets_frozen_after_an_update() -> None:
     agent = small_agent()
     agent.update(random_batch())

@@ -85,7 +85,10 @@ class Config:
     )
     batch_size: int = _f(256, "transitions per gradient step", _count(1))
     target_entropy: float | None = _f(
-        -15.0, "entropy target of the learned alpha; none: -dim(action)", ENTROPY
+        -15.0,
+        "entropy target of the learned alpha; none: -dim(action); residual methods: per unit of "
+        "the residual's bound (the target plus dim(action) * ln(residual_scale))",
+        ENTROPY,
     )
     tau: float = _f(
         0.005, "polyak factor of the target critics (updated every gradient step)", _real(0, 1)
@@ -146,13 +149,16 @@ class Config:
         "actions the data lacks stay bounded instead of running away; the update then uses "
         "autograd (the hand-written backward has no LayerNorm); false: the paper",
     )
-    td_target_max: float | None = _f(
+    td_target_max: float | str | None = _f(
         None,
         "upper bound of the critics' TD targets: the largest return the task can give, so that "
-        "Q cannot run away above what any episode earns (ICubGrasp: under 150, 1000 x 13 cm of "
-        "lift, 5 fingertips and the success's 1, docs/task.md section 5); none: unbounded, the "
-        "paper",
-        Allowed(lambda v: v is None or math.isfinite(v), "a finite number or none"),
+        "Q cannot run away above what any episode earns; task: the env's own bound, its "
+        "max_return (ICubGrasp: 150, docs/task.md section 5; unbounded where an env has none); "
+        "none: unbounded, the paper",
+        Allowed(
+            lambda v: v is None or v == "task" or (isinstance(v, float) and math.isfinite(v)),
+            "a finite number, task or none",
+        ),
     )
     device: str = _f(
         "auto", "torch device: cpu, cuda, cuda:N or auto (cuda when available)", DEVICES
@@ -332,7 +338,8 @@ PRESETS: dict[str, Config] = {
         demo_noise=0.3,
         residual_init_std=0.1,  # the residual methods start at the base, exploring around it
         critic_burn_in=5_000,  # from a base, the critics first learn the new object alone
-        residual_penalty=10.0,  # and the residual stays near the base (RESPRECT collapses without)
+        residual_scale=0.1,  # and the residual stays within 0.1 of each action's half range
+        td_target_max="task",  # Q bounded by the task's largest return
         hand_frame_obs=True,
         ik_failure="hold",
         reptile_inner_steps=500,
@@ -402,6 +409,10 @@ def _convert(kind: Any, value: Any) -> Any:
         if value is None or (isinstance(value, str) and value.lower() in ("none", "auto")):
             return None
         return float(value)
+    if kind == (float | str | None):  # a number, none, or a word the key names
+        if value is None or (isinstance(value, str) and value.lower() == "none"):
+            return None
+        return value.lower() if isinstance(value, str) and value.isalpha() else float(value)
     return kind(value)
 
 

@@ -25,7 +25,7 @@ from icub_grasp_env.envs.observation import (
 from icub_grasp_env.envs.placement import RESTING_POSE_MODES, Placement
 from icub_grasp_env.envs.pose import cartesian_pose, matrix_to_ypr, ypr_to_quat
 from icub_grasp_env.envs.reset import EpisodeStart, EpisodeStarter
-from icub_grasp_env.envs.reward import approach_axis_distance, step_reward
+from icub_grasp_env.envs.reward import MAX_RETURN, approach_axis_distance, step_reward
 from icub_grasp_env.envs.scene import Scene, compose_scene
 from icub_grasp_env.envs.termination import IK_FAILURE_MODES, rule_for, tilt_angle, up_in_body
 from icub_grasp_env.envs.viewer import RENDER_SIZE, SceneViewer
@@ -182,6 +182,7 @@ class ICubGraspEnv(gym.Env):
     """
 
     metadata: ClassVar[dict] = {"render_modes": list(arguments.RENDER_MODES), "render_fps": 40}
+    max_return: ClassVar[float] = MAX_RETURN  # no episode returns more (agents bound Q with it)
 
     def __init__(
         self,

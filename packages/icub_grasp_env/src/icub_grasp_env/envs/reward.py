@@ -17,6 +17,9 @@ MIN_FINGERS = 2  # fingertips in contact before the lift term may be positive
 NUM_FINGERS = len(ICUB.fingertips)
 SUCCESS_REWARD = 1.0  # added to the shaping terms on the success step
 FAILURE_REWARD = -1.0  # the whole reward on a moved or fallen object and on the timeout step
+# Above any episode's return: the lift's 1000 x about 13 cm at most (success ends it at 10 cm),
+# one per fingertip, the alignment's 100 x a start distance of some centimetres, the success's 1
+MAX_RETURN = 150.0
 
 
 def contact_reward(n_contacts: int, prev_n_contacts: int) -> float:

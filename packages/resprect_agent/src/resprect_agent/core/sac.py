@@ -155,6 +155,8 @@ class SAC:
         self.target_entropy = (
             float(-act_dim) if config.target_entropy is None else float(config.target_entropy)
         )
+        if residual:  # a target per unit of the residual's bound: the same spread within it
+            self.target_entropy += act_dim * math.log(config.residual_scale)
         self.actor_optimizer = self._adam(self.actor.parameters(), config.actor_learning_rate)
         self.critic_optimizer = self._adam(self.critic.parameters())
         self.alpha_optimizer = self._adam([self.log_alpha])

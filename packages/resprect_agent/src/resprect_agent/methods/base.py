@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -32,9 +33,14 @@ class Context:
 
 
 def new_agent(flatten: ObsFlattener, env: gym.Env, ctx: Context, **critic_inputs: Any) -> SAC:
-    """A randomly initialised SAC agent for ``env``'s spaces."""
+    """A randomly initialised SAC agent for ``env``'s spaces (``td_target_max="task"``: the
+    env's ``max_return``)."""
+    config = ctx.config
+    if config.td_target_max == "task":
+        bound = getattr(env.unwrapped, "max_return", None)
+        config = dataclasses.replace(config, td_target_max=None if bound is None else float(bound))
     space = env.action_space
-    return SAC(flatten.dim, space.low, space.high, ctx.config, ctx.device, **critic_inputs)
+    return SAC(flatten.dim, space.low, space.high, config, ctx.device, **critic_inputs)
 
 
 def require_same_networks(ctx: Context, what: str) -> None:
