@@ -18,7 +18,6 @@ import numpy as np
 from icub_grasp_env.demonstrations import DemonstrationPolicy
 from icub_grasp_env.errors import IcubGraspError
 from resprect_agent import TrainedPolicy
-from resprect_agent.bases import base_path
 from resprect_agent.errors import ResprectError
 
 BINS = ((0.0, 0.005), (0.005, 0.01), (0.01, np.inf))  # m of |x| offset
@@ -50,7 +49,7 @@ def main() -> None:
     p.add_argument("--max-episode-steps", type=int, default=400)
     p.add_argument("--demonstrations", action="store_true", help="the scripted pipeline instead")
     args = p.parse_args()
-    policy = TrainedPolicy.load(base_path(args.checkpoint))
+    policy = TrainedPolicy.load(args.checkpoint)
     env = policy.make_env(obj=args.obj, max_episode_steps=args.max_episode_steps)
     demo = None
     if args.demonstrations:

@@ -425,3 +425,7 @@ def test_the_shipped_base_loads_by_name_and_is_the_default(tmp_path, capsys) -> 
     assert main(args) == 0
     assert "no --base given: the shipped base 'procedural'" in capsys.readouterr().out
     assert (out / "metrics.csv").read_text().count("\n") == 2
+    # evaluate and TrainedPolicy.load take the name too
+    argv = ["--checkpoint", "procedural", "--obj", "tomato_soup_can", "--episodes", "1"]
+    assert evaluate_cli.main([*argv, "--max-episode-steps", "60"]) == 0
+    assert "success rate" in capsys.readouterr().out

@@ -36,7 +36,10 @@ def main(argv: list[str] | None = None) -> int:
 
     p = argparse.ArgumentParser(prog="python -m resprect_agent.evaluate", description=__doc__)
     p.add_argument(
-        "--checkpoint", type=Path, required=True, help="checkpoint file, or a run folder"
+        "--checkpoint",
+        type=Path,
+        required=True,
+        help="checkpoint file, a run folder, or a shipped base's name (procedural)",
     )
     p.add_argument("--obj", help="object (default: the one it was trained on)")
     p.add_argument("--episodes", type=int, default=100, help="seeded episodes (default 100)")

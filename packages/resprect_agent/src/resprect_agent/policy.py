@@ -18,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
+from resprect_agent.bases import base_path
 from resprect_agent.config import Config, from_dict
 from resprect_agent.core.checkpoint import Checkpoint
 from resprect_agent.core.flatten import ObsFlattener
@@ -40,8 +41,9 @@ class TrainedPolicy:
 
     @classmethod
     def load(cls, path: str | Path, device: str = "cpu") -> TrainedPolicy:
-        """Read a checkpoint; a missing or corrupt file raises a one-line ``CheckpointError``."""
-        path = Path(path)
+        """Read a checkpoint (a file, a run folder or a shipped base's name: ``"procedural"``);
+        a missing or corrupt file raises a one-line ``CheckpointError``."""
+        path = base_path(path)
         return cls(Checkpoint.load(path), path, resolve_device(device))
 
     def make_env(self, obj: str | None = None, max_episode_steps: int | None = None) -> gym.Env:
