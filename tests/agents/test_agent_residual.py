@@ -180,7 +180,8 @@ def test_residual_init_std_starts_at_the_base_with_that_spread(method, base_chec
     obs = torch.randn(4000, flatten.dim)
     sampled, _, deterministic = agent.actor(obs)
     assert deterministic.abs().max().item() == 0.0  # base + residual = base
-    spread = torch.atanh(sampled.clamp(-0.999, 0.999)).std().item()
+    bound = torch.as_tensor(env.action_space.high)  # the residual's range (residual_scale)
+    spread = torch.atanh((sampled / bound).clamp(-0.999, 0.999)).std().item()
     assert 0.045 < spread < 0.055
     loss = agent.update(hand_batch())["actor_loss"]  # the zeroed heads still learn
     assert torch.isfinite(loss) and agent.actor.mean.weight.abs().sum() > 0
