@@ -386,8 +386,12 @@ def _coerce(key: str, value: Any, where: str) -> Any:
     try:
         typed = _convert(kind, value)
     except (TypeError, ValueError):
+        allowed = _FIELDS[key].metadata["allowed"]
+        fix = f"; use {allowed.text}" if allowed is not None else ""
+        fix = "; use true or false" if kind is bool else fix
         raise ConfigError(
-            f"config key {key!r} in {where}: cannot read {value!r} as {kind}"
+            f"config key {key!r} in {where}: cannot read {value!r} as "
+            f"{getattr(kind, '__name__', kind)}{fix}"
         ) from None
     _check(key, typed, where)
     return typed
