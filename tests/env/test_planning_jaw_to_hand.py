@@ -1,12 +1,19 @@
 """A parallel-jaw grasp as iCub hand poses: thumb-finger axis along the jaw, palm facing the
-object, the hand's approach line through its offset point meeting the surface, clear poses only."""
+object, the hand's approach line through its offset point meeting the surface, clear poses only,
+and a jaw rolled about its closing axis."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 from icub_grasp_env.envs.grasp_planners import GRASP_OFFSET, RIGHT_HAND_POINTS
-from icub_grasp_env.planning.jaw_to_hand import hand_rotations, place_hand, surface_depth
+from icub_grasp_env.planning.jaw_to_hand import (
+    FINGER_MIDDLE,
+    hand_rotations,
+    place_hand,
+    rolled,
+    surface_depth,
+)
 from icub_grasp_env.planning.vgn_detect import JawGrasp
 
 TABLE = 0.95
@@ -78,3 +85,13 @@ def test_a_pose_whose_hand_meets_the_object_or_the_table_is_refused():
     low_table = place_hand(JAW, rotation, 0.03, lambda p: np.ones(len(p), bool), TOP + 0.02,
                            RIGHT_HAND_POINTS, offset, (0.005,))  # fmt: skip
     assert low_table is None
+
+
+def test_a_rolled_jaw_closes_on_the_same_points_with_its_approach_tilted():
+    turned = rolled(JAW, np.deg2rad(60.0))
+    np.testing.assert_allclose(turned.rotation.T @ turned.rotation, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(turned.jaw_axis, JAW.jaw_axis, atol=1e-12)  # the same two faces
+    middle = JAW.position + FINGER_MIDDLE * JAW.approach
+    np.testing.assert_allclose(turned.position + FINGER_MIDDLE * turned.approach, middle)
+    assert float(turned.approach @ JAW.approach) == pytest.approx(np.cos(np.deg2rad(60.0)))
+    assert turned.quality == JAW.quality

@@ -1,6 +1,7 @@
 """The env with grasp_planner="vgn": weights from the argument or the environment, one-line
 errors without them, the centre of the segmented cloud, a reachable grasp per reset, poses
-ranked low on the object and from the hand's side first, and virtual views that see the object
+ranked low on the object and from the hand's side first, jaws centred along their plates and
+top grasps offered rolled, and virtual views that see the object
 where it is."""
 
 from __future__ import annotations
@@ -17,16 +18,21 @@ from icub_grasp_env.envs.vgn_planner import (
     ACROSS_Y,
     AROUND,
     HEIGHT_ALLOWANCE,
+    MAX_SHIFT,
+    ROLL_DEG,
     VIEW_DISTANCE,
     VIEW_ELEVATION,
     WEIGHTS_ENV,
     VGNPlanner,
+    centred,
+    with_rolls,
 )
 from icub_grasp_env.envs.views import SceneViews
 from icub_grasp_env.errors import InvalidArgumentError, PlanningError, WeightsFileError
 from icub_grasp_env.objects.proxies import PROXY_NAMES
 from icub_grasp_env.planning import GraspPose, pregrasp_pose
 from icub_grasp_env.planning.jaw_to_hand import LINE_RADIUS
+from icub_grasp_env.planning.vgn_detect import JawGrasp
 
 RESETS = 20
 REACHABLE_SHARE = 0.9
@@ -146,3 +152,32 @@ def test_virtual_views_see_the_object_where_it_is():
         assert np.all(np.max(local - half, axis=1) > -0.004)  # and on one of its faces
     camera.close()
     env.close()
+
+
+def _jaw(approach, jaw_axis, position=(-0.35, 0.1, 1.1)) -> JawGrasp:
+    """A jaw grasp of the given approach and closing axis (unit, orthogonal), quality 0.9."""
+    approach, jaw_axis = np.asarray(approach, float), np.asarray(jaw_axis, float)
+    rotation = np.stack([np.cross(jaw_axis, approach), jaw_axis, approach], axis=1)
+    return JawGrasp(np.asarray(position, float), rotation, 0.08, 0.9)
+
+
+def test_a_jaw_moves_along_its_plates_onto_the_centre_by_at_most_the_limit():
+    top = _jaw((0.0, 0.0, -1.0), (1.0, 0.0, 0.0))  # plates along world y
+    centre = top.position + np.array([0.01, 0.02, -0.05])
+    moved = centred([top], centre)[0]
+    np.testing.assert_allclose(moved.position - top.position, [0.0, 0.02, 0.0], atol=1e-12)
+    np.testing.assert_array_equal(moved.rotation, top.rotation)
+    far = centred([top], top.position + np.array([0.0, -0.1, 0.0]))[0]
+    np.testing.assert_allclose(far.position - top.position, [0.0, -MAX_SHIFT, 0.0], atol=1e-12)
+
+
+def test_top_grasps_come_rolled_first_and_never_reaching_across():
+    top = _jaw((0.0, 0.0, -1.0), (1.0, 0.0, 0.0))
+    side = _jaw((0.0, -1.0, 0.0), (1.0, 0.0, 0.0))
+    jaws = with_rolls([top, side])
+    assert jaws[-2:] == [top, side]  # the side grasp alone, after the top grasp's turns
+    turns = jaws[:-2]
+    assert len(turns) == 1  # of +-ROLL_DEG, the one approaching along +y reaches across
+    assert turns[0].approach[1] <= ACROSS_Y
+    assert float(-turns[0].approach[2]) == pytest.approx(np.cos(np.deg2rad(ROLL_DEG)))
+    np.testing.assert_allclose(turns[0].jaw_axis, top.jaw_axis, atol=1e-12)

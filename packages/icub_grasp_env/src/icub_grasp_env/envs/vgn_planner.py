@@ -6,9 +6,11 @@ into a 0.3 m TSDF cube of 40^3 voxels laid out as in VGN's training scenes (the 
 the cube's floor, the cube centred on the bounding box of the head camera's segmented object
 cloud; `planning.tsdf`). VGN's network predicts grasp quality, orientation and width per voxel
 (`planning.vgn_net`) and VGN's detection gives the parallel-jaw grasps above quality 0.5, its
-local maxima first, then its grid of every second voxel (`planning.vgn_detect`). Each grasp
-becomes two hand poses (`planning.jaw_to_hand`: palm towards the object, the thumb opposing the
-fingers across the jaw); those the right arm all but never reaches are skipped
+local maxima first, then its grid of every second voxel (`planning.vgn_detect`). Top grasps
+are offered first turned about their closing axis (`with_rolls`), and every jaw is moved along
+its plates onto the cloud's centre (`centred`). Each grasp becomes two hand poses
+(`planning.jaw_to_hand`: palm towards the object, the thumb opposing the fingers across the
+jaw); those the right arm all but never reaches are skipped
 (`within_reach`). The jaws are then ranked (`jaw_costs`, VGN's order among equals): those whose
 surface point lies more than HEIGHT_ALLOWANCE above the cloud's centre after the lower ones
 (`height_excess`), and those approached along +y, the right hand reaching over to the object's
@@ -38,6 +40,20 @@ rule alone gave 4 / 9 / 4 / 3; with the +y grasps last, 9 / 9 / 5 / 3 / 16. Rank
 distance of the cloud's centre from the jaw's line gave 12 / 17 / 4 / 0 / 4 (centred top grasps:
 good on the box, bad on the can), so it is not used. The drill's head-camera cloud is mostly its
 top body (centre 16-17 cm up), so nearly all its grasps are top grasps and neither rule moves it.
+
+Centring and rolling (scripted lifts of 30 episodes, seeds 100-129; seeds 0-49 measured once,
+README): with VGN's jaw position the soup can's centre sat 4 cm across the palm from the thumb
+in the failed top grasps (only three fingertips on it) against 0.5-1 cm in those that lifted,
+and VGN's top grasps that lifted were rarer than the superquadrics' tilted ones. Sugar box /
+soup can / mustard bottle / pudding box / potted meat can / bleach bottle / drill: ranked as
+above 18 / 21 / 15 / 21 / 12 / 11 / 2; centred (at most 3 cm) 14 / 19 / 14 / 28 / 21 / 17 / 8;
+centred and rolled 45 degrees 15 / 29 / 14 / 23 / 18 / 17 / 8, 60 degrees (the across-reaching
+turn dropped) 18 / 24 / 14 / 28 / 25 / 19 / 8, 75 degrees 19 / 23 / 14 / 28 / 24 / 19 / 8;
+rolled 60 degrees and centred by at most 5 cm 17 / 24 / 18 / 29 / 24 / 16 / 8, by at most 10 cm
+and not rolled 15 / 19 / 17 / 27 / 19 / 12 / 5. Rolled and not centred: 45 degrees 18 / 15 / 15 /
+22 / 18 / 11 / 2; 30 degrees the soup can, potted meat can and mustard bottle 16 / 11 / 15. The
+drill still tips out of
+holds 9-10 cm above its centre of mass: its poses all lie on its top body.
 
 Views: VGN was trained on volumes of one to a few views 0.48-0.72 m from the scene within 45
 degrees of the vertical; the head camera sees the object from about 0.4 m, 45-50 degrees from the
@@ -69,7 +85,8 @@ from icub_grasp_env.envs.grasp_planners import GRASP_OFFSET, ICUB_RIGHT_HAND
 from icub_grasp_env.envs.views import SceneViews
 from icub_grasp_env.errors import WeightsFileError
 from icub_grasp_env.planning import GraspPose
-from icub_grasp_env.planning.jaw_to_hand import hand_rotations, place_hand, surface_depth
+from icub_grasp_env.planning.grasp import DEFAULT_CONES
+from icub_grasp_env.planning.jaw_to_hand import hand_rotations, place_hand, rolled, surface_depth
 from icub_grasp_env.planning.tsdf import TSDFVolume
 from icub_grasp_env.planning.vgn_detect import QUALITY_THRESHOLD, JawGrasp, detect_grasps
 from icub_grasp_env.planning.vgn_net import WEIGHTS_SOURCE, load_vgn
@@ -91,6 +108,9 @@ HEIGHT_ALLOWANCE = 0.03
 """How high (m) above the cloud's centre a jaw's surface point may lie before `height_excess`
 ranks it after the lower ones (as `planning.grasp.HEIGHT_ALLOWANCE` for superquadrics)."""
 ACROSS_Y = 0.3  # approach y component beyond which the hand reaches across (`reaches_across`)
+TOP_GRASP_DEG = 30.0  # approaches this close to straight down are top grasps (`with_rolls`)
+MAX_SHIFT = 0.03  # m: how far `centred` moves a jaw along its plates
+ROLL_DEG = 60.0  # how far `with_rolls` turns a top grasp about its closing axis
 
 
 def weights_path(weights: str | Path | None) -> Path:
@@ -128,6 +148,34 @@ def jaw_costs(jaws: list[JawGrasp], depths: list[float | None], centre: np.ndarr
     """Ranking cost (m) of each jaw, lowest first: `height_excess`, plus 1 m where it
     `reaches_across` (such grasps go last, still offered to the IK)."""
     return height_excess(jaws, depths, centre) + reaches_across(jaws).astype(np.float64)
+
+
+def centred(jaws: list[JawGrasp], centre: np.ndarray) -> list[JawGrasp]:
+    """Each jaw moved along its plates (hand y: approach x closing axis) so that its centre
+    line passes the cloud's centre, by at most MAX_SHIFT: a parallel jaw holds anywhere along
+    its plates, the iCub's single thumb only where the object lies across it."""
+    out = []
+    for jaw in jaws:
+        side = np.cross(jaw.approach, jaw.jaw_axis)
+        shift = float(np.clip((centre - jaw.position) @ side, -MAX_SHIFT, MAX_SHIFT))
+        out.append(JawGrasp(jaw.position + shift * side, jaw.rotation, jaw.width, jaw.quality))
+    return out
+
+
+def with_rolls(jaws: list[JawGrasp]) -> list[JawGrasp]:
+    """Each jaw, preceded where it is a top grasp by its `rolled` turns of ROLL_DEG that do not
+    reach across, the one nearer the superquadric planner's approach cones first: a hand
+    straight over an object pinches its top edges with its fingertips and the bounded fingers
+    let it slip; turned, the palm and the curled fingers wrap an edge."""
+    cone_axes = np.array([cone.axis for cone in DEFAULT_CONES])
+    out: list[JawGrasp] = []
+    for jaw in jaws:
+        if -jaw.approach[2] >= np.cos(np.deg2rad(TOP_GRASP_DEG)):
+            turns = [rolled(jaw, np.deg2rad(sign * ROLL_DEG)) for sign in (1.0, -1.0)]
+            turns = [turn for turn in turns if turn.approach[1] <= ACROSS_Y]  # not across
+            out += sorted(turns, key=lambda turn: -np.max(cone_axes @ turn.approach))
+        out.append(jaw)
+    return out
 
 
 def within_reach(rotations: np.ndarray) -> np.ndarray:
@@ -193,6 +241,7 @@ class VGNPlanner:
             self.threshold,
             GRID_STEP,
         )
+        jaws = centred(with_rolls(jaws), centre)
         cloud = np.vstack([points] + [view.object_points() for view in fused[1:]])
         cloud = cloud[:: max(1, len(cloud) // CLOUD_POINTS)]  # enough to find surfaces
         poses = self._hand_poses(jaws, cloud, volume, table_height, centre)

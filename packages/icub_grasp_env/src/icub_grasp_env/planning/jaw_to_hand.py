@@ -9,6 +9,10 @@ point `offset` (where the superquadric planner puts the object centre, between t
 fingers) is the jaw's centre line, and the palm stops `standoff` before the point where that
 line enters the object, as with superquadrics. A pose counts when every point of the open hand
 lies in observed free space and above the table.
+
+A jaw rolled about its closing axis (`rolled`) closes on the same two faces with the palm swung
+to one side; the iCub hand, whose fingers curl from the palm, then wraps the object's edge
+between those faces instead of pinching it from straight above.
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ from icub_grasp_env.planning.vgn_detect import JawGrasp
 
 LINE_RADIUS = 0.01  # m: object points this close to the jaw's centre line give its surface
 REACH = (-0.02, 0.06)  # m: VGN's palm from the surface, along the approach (its fingers: 5 cm)
+FINGER_MIDDLE = 0.025  # m along the approach from VGN's palm: the middle of its 5 cm fingers
 
 
 def hand_rotations(jaws: list[JawGrasp]) -> np.ndarray:
@@ -33,6 +38,18 @@ def hand_rotations(jaws: list[JawGrasp]) -> np.ndarray:
         [np.stack([jaw, side, approach], axis=2), np.stack([-jaw, -side, approach], axis=2)],
         axis=1,
     )
+
+
+def rolled(jaw: JawGrasp, angle: float) -> JawGrasp:
+    """`jaw` turned by `angle` (rad) about its closing axis through the middle of its fingers:
+    the jaws meet the same faces at the same points; the approach tilts."""
+    axis = jaw.jaw_axis
+    cos, sin = np.cos(angle), np.sin(angle)
+    cross = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    turn = cos * np.eye(3) + sin * cross + (1.0 - cos) * np.outer(axis, axis)  # Rodrigues
+    rotation = turn @ jaw.rotation
+    pivot = jaw.position + FINGER_MIDDLE * jaw.approach
+    return JawGrasp(pivot - FINGER_MIDDLE * rotation[:, 2], rotation, jaw.width, jaw.quality)
 
 
 def surface_depth(jaw: JawGrasp, object_points: np.ndarray) -> float | None:
