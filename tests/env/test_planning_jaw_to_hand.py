@@ -93,5 +93,6 @@ def test_a_rolled_jaw_closes_on_the_same_points_with_its_approach_tilted():
     np.testing.assert_allclose(turned.jaw_axis, JAW.jaw_axis, atol=1e-12)  # the same two faces
     middle = JAW.position + FINGER_MIDDLE * JAW.approach
     np.testing.assert_allclose(turned.position + FINGER_MIDDLE * turned.approach, middle)
-    assert float(turned.approach @ JAW.approach) == pytest.approx(np.cos(np.deg2rad(60.0)))
+    # right-handed about the closing axis (-x): (-x) cross (-z) = -y, so -z turns towards -y
+    np.testing.assert_allclose(turned.approach, [0.0, -np.sin(np.deg2rad(60.0)), -0.5], atol=1e-12)
     assert turned.quality == JAW.quality

@@ -175,9 +175,21 @@ def test_top_grasps_come_rolled_first_and_never_reaching_across():
     top = _jaw((0.0, 0.0, -1.0), (1.0, 0.0, 0.0))
     side = _jaw((0.0, -1.0, 0.0), (1.0, 0.0, 0.0))
     jaws = with_rolls([top, side])
-    assert jaws[-2:] == [top, side]  # the side grasp alone, after the top grasp's turns
+    assert jaws[-2] is top and jaws[-1] is side  # the side grasp alone, after the top's turns
     turns = jaws[:-2]
     assert len(turns) == 1  # of +-ROLL_DEG, the one approaching along +y reaches across
     assert turns[0].approach[1] <= ACROSS_Y
     assert float(-turns[0].approach[2]) == pytest.approx(np.cos(np.deg2rad(ROLL_DEG)))
     np.testing.assert_allclose(turns[0].jaw_axis, top.jaw_axis, atol=1e-12)
+
+
+def test_the_turn_nearer_the_approach_cones_comes_first():
+    top = _jaw((0.0, 0.0, -1.0), (0.0, 1.0, 0.0))  # turns towards -x and +x, neither across
+    first, second, original = with_rolls([top])
+    assert original is top
+    assert first.approach[0] < 0.0 < second.approach[0]  # away from the robot, over its near edge
+
+
+def test_a_grasp_beyond_the_top_cone_is_not_turned():
+    tilted = _jaw((-np.sqrt(0.5), 0.0, -np.sqrt(0.5)), (0.0, 1.0, 0.0))  # 45 degrees off vertical
+    assert with_rolls([tilted]) == [tilted]

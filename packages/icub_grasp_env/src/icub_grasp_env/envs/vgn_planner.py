@@ -7,10 +7,10 @@ the cube's floor, the cube centred on the bounding box of the head camera's segm
 cloud; `planning.tsdf`). VGN's network predicts grasp quality, orientation and width per voxel
 (`planning.vgn_net`) and VGN's detection gives the parallel-jaw grasps above quality 0.5, its
 local maxima first, then its grid of every second voxel (`planning.vgn_detect`). Top grasps
-are offered first turned about their closing axis (`with_rolls`), and every jaw is moved along
-its plates onto the cloud's centre (`centred`). Each grasp becomes two hand poses
-(`planning.jaw_to_hand`: palm towards the object, the thumb opposing the fingers across the
-jaw); those the right arm all but never reaches are skipped
+are offered first turned about their closing axis (`with_rolls`), then every jaw, turns
+included, is moved along its plates towards the cloud's centre (`centred`). Each grasp becomes
+two hand poses (`planning.jaw_to_hand`: palm towards the object, the thumb opposing the fingers
+across the jaw); those the right arm all but never reaches are skipped
 (`within_reach`). The jaws are then ranked (`jaw_costs`, VGN's order among equals): those whose
 surface point lies more than HEIGHT_ALLOWANCE above the cloud's centre after the lower ones
 (`height_excess`), and those approached along +y, the right hand reaching over to the object's
@@ -52,8 +52,8 @@ turn dropped) 18 / 24 / 14 / 28 / 25 / 19 / 8, 75 degrees 19 / 23 / 14 / 28 / 24
 rolled 60 degrees and centred by at most 5 cm 17 / 24 / 18 / 29 / 24 / 16 / 8, by at most 10 cm
 and not rolled 15 / 19 / 17 / 27 / 19 / 12 / 5. Rolled and not centred: 45 degrees 18 / 15 / 15 /
 22 / 18 / 11 / 2; 30 degrees the soup can, potted meat can and mustard bottle 16 / 11 / 15. The
-drill still tips out of
-holds 9-10 cm above its centre of mass: its poses all lie on its top body.
+drill still tips out of holds 9-10 cm above its centre of mass: its poses all lie on its top
+body.
 
 Views: VGN was trained on volumes of one to a few views 0.48-0.72 m from the scene within 45
 degrees of the vertical; the head camera sees the object from about 0.4 m, 45-50 degrees from the
@@ -151,10 +151,11 @@ def jaw_costs(jaws: list[JawGrasp], depths: list[float | None], centre: np.ndarr
 
 
 def centred(jaws: list[JawGrasp], centre: np.ndarray) -> list[JawGrasp]:
-    """Each jaw moved along its plates (hand y: approach x closing axis) so that its centre
-    line passes the cloud's centre, by at most MAX_SHIFT: a parallel jaw holds anywhere along
-    its plates, the iCub's single thumb only where the object lies across it."""
-    out = []
+    """Each jaw moved along its plates (hand y: approach x closing axis), by at most MAX_SHIFT,
+    so that the cloud's centre lies in the plane of its centre line and closing axis: a
+    parallel jaw holds anywhere along its plates, the iCub's single thumb only where the object
+    lies across it."""
+    out: list[JawGrasp] = []
     for jaw in jaws:
         side = np.cross(jaw.approach, jaw.jaw_axis)
         shift = float(np.clip((centre - jaw.position) @ side, -MAX_SHIFT, MAX_SHIFT))

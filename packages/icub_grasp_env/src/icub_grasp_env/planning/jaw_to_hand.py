@@ -41,8 +41,8 @@ def hand_rotations(jaws: list[JawGrasp]) -> np.ndarray:
 
 
 def rolled(jaw: JawGrasp, angle: float) -> JawGrasp:
-    """`jaw` turned by `angle` (rad) about its closing axis through the middle of its fingers:
-    the jaws meet the same faces at the same points; the approach tilts."""
+    """`jaw` turned by `angle` (rad, right-handed about +closing axis) through the middle of its
+    fingers: the jaws meet the same faces at the same points; the approach tilts."""
     axis = jaw.jaw_axis
     cos, sin = np.cos(angle), np.sin(angle)
     cross = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
