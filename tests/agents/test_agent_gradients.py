@@ -52,6 +52,13 @@ def test_dense_backward_matches_autograd(relu_out: bool) -> None:
     torch.testing.assert_close(input_grad, x_ref.grad[:, 2:], **CLOSE)
 
 
+def test_the_action_share_is_the_distance_from_the_range_centre_in_half_ranges() -> None:
+    actor = Actor(4, torch.tensor([0.0, -1.0]), torch.tensor([2.0, 1.0]), (8,))
+    assert float(actor.range_share(torch.tensor([[1.0, 0.0]]))) == 0.0
+    assert float(actor.range_share(torch.tensor([[2.0, -1.0]]))) == 1.0
+    assert float(actor.range_share(torch.tensor([[1.5, 0.0], [1.0, -0.5]]))) == 0.25
+
+
 def test_actor_backward_matches_autograd() -> None:
     torch.manual_seed(0)
     actor = Actor(4, -2 * torch.ones(3), torch.tensor([2.0, 1.0, 0.5]), (16, 16))

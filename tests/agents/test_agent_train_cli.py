@@ -70,6 +70,10 @@ def test_sac_learns_pendulum(tmp_path, seed) -> None:
 def test_sac_run_writes_every_output(tmp_path) -> None:
     assert train_run(tmp_path, "sac", "--set", "log_every=50", steps=200) == 0
     assert_run_outputs(tmp_path, 200)
+    tb = EventAccumulator(str(tmp_path / "tensorboard"))
+    tb.Reload()
+    shares = [event.value for event in tb.Scalars("losses/action_share")]
+    assert shares and all(0.0 <= share <= 1.0 for share in shares)
     assert load_checkpoint(tmp_path / "checkpoints" / "last.pt").step == 200
 
 

@@ -112,6 +112,11 @@ class Actor(nn.Module):
         mean = tape.heads.output[:, : self.scale.numel()].float()
         return torch.tanh(mean) * self.scale + self.bias
 
+    def range_share(self, action: torch.Tensor) -> torch.Tensor:
+        """Mean |action - range centre| in units of the half range: 0 at the centre, 1 at the
+        bounds (for a residual actor, the residual's size per unit of its bound)."""
+        return ((action - self.bias) / self.scale).abs().mean()
+
     def backward(
         self,
         tape: ActorTape,

@@ -238,8 +238,9 @@ class SAC:
         q_pi, grad_critic_action = self.critic.input_grad_of_min(tapes, -1.0 / n, action.shape[1])
         grad_action = self.critic_inputs.action_grad(batch.obs, action, grad_critic_action)
         tape = actor_tape.rows(slice(n, None))
+        deterministic = self.actor.deterministic(tape)
         bc_loss, grad_deterministic = self._behaviour_cloning(
-            batch, self.actor.deterministic(tape), q.min(0).values, q_pi
+            batch, deterministic, q.min(0).values, q_pi
         )
         self.actor.backward(tape, grad_action, alpha / n, grad_deterministic)
         actor_loss = (alpha * log_prob - q_pi).mean() + bc_loss
@@ -259,6 +260,7 @@ class SAC:
             "q": q.mean(),
             "entropy": -log_prob.mean(),
             "bc_loss": bc_loss,
+            "action_share": self.actor.range_share(deterministic),
         }
 
     def _behaviour_cloning(

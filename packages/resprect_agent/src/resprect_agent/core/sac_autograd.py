@@ -68,6 +68,7 @@ def update(agent: SAC, batch: Batch) -> dict[str, torch.Tensor]:
         "q": q.mean(),
         "entropy": -log_prob.mean(),
         "bc_loss": bc_loss,
+        "action_share": agent.actor.range_share(deterministic),
     }
     return {k: v.detach() for k, v in losses.items()}
 
