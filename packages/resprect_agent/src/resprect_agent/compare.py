@@ -134,7 +134,13 @@ def _draw(ax: Any, groups: list[Group], metric: str, colors: dict[str, str] | No
         line.set_label(f"{g.label} ({runs})")
     if "success" in metric:
         ax.set_ylim(-0.05, 1.05)
+    ax.xaxis.set_major_formatter(_thousands)  # "300k": six-digit labels overlap in narrow panels
     ax.grid(alpha=0.3)
+
+
+def _thousands(steps: float, _position: int) -> str:
+    """A tick label of env steps in thousands ("0", "50k", "1500k")."""
+    return f"{steps / 1000:g}k" if steps else "0"
 
 
 def _save(fig: Any, out: Path) -> None:
