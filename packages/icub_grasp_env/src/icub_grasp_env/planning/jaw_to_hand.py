@@ -22,6 +22,7 @@ from collections.abc import Callable
 import numpy as np
 
 from icub_grasp_env.planning.grasp import GraspPose
+from icub_grasp_env.planning.rotations import exp_so3
 from icub_grasp_env.planning.vgn_detect import JawGrasp
 
 LINE_RADIUS = 0.01  # m: object points this close to the jaw's centre line give its surface
@@ -43,11 +44,7 @@ def hand_rotations(jaws: list[JawGrasp]) -> np.ndarray:
 def rolled(jaw: JawGrasp, angle: float) -> JawGrasp:
     """`jaw` turned by `angle` (rad, right-handed about +closing axis) through the middle of its
     fingers: the jaws meet the same faces at the same points; the approach tilts."""
-    axis = jaw.jaw_axis
-    cos, sin = np.cos(angle), np.sin(angle)
-    cross = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-    turn = cos * np.eye(3) + sin * cross + (1.0 - cos) * np.outer(axis, axis)  # Rodrigues
-    rotation = turn @ jaw.rotation
+    rotation = exp_so3(angle * jaw.jaw_axis) @ jaw.rotation
     pivot = jaw.position + FINGER_MIDDLE * jaw.approach
     return JawGrasp(pivot - FINGER_MIDDLE * rotation[:, 2], rotation, jaw.width, jaw.quality)
 
