@@ -92,6 +92,24 @@ def test_every_method_runs_end_to_end(tmp_path, method, base_checkpoint) -> None
         assert_run_outputs(tmp_path, 100)
 
 
+def test_best_pt_is_the_policy_of_the_first_best_evaluation(tmp_path, capsys) -> None:
+    evals = ["--set", "eval_every=50", "--set", "eval_episodes=2", "--seed", "3"]
+    assert train_run(tmp_path, "sac", *evals) == 0
+    table = rows(tmp_path)
+    assert [row["timesteps"] for row in table] == [50, 100, 150, 200]
+    keys = [(row["success_rate"], row["mean_return"]) for row in table]
+    assert len(set(keys)) > 1  # the evaluations differ, so the choice is tested
+    chosen = table[keys.index(max(keys))]  # index: the earliest of equals
+    best = load_checkpoint(tmp_path / "checkpoints" / "best.pt")
+    assert best.step == chosen["timesteps"] and best.buffer is None
+    assert best.trainer["best"] == pytest.approx([chosen["success_rate"], chosen["mean_return"]])
+    last = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
+    assert last.trainer["best_step"] == chosen["timesteps"]
+    assert chosen["timesteps"] < 200  # seed 3's best is an earlier policy than the last
+    assert any(not torch.equal(best.actor[k], last.actor[k]) for k in best.actor)
+    assert f"at step {int(chosen['timesteps'])} (" in capsys.readouterr().out
+
+
 def test_same_seed_same_result_bit_for_bit(tmp_path) -> None:
     outs = [tmp_path / "a", tmp_path / "b"]
     for out in outs:
@@ -138,7 +156,7 @@ def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(tmp_path) -> None:
     assert final.config == {k: written[k] for k in final.config}
     stamps = [r["timesteps"] for r in rows(out)]
     assert stamps == sorted(set(stamps)) and stamps[-1] == steps
-    assert sorted(p.name for p in last.parent.iterdir()) == ["last.pt", "previous.pt"]
+    assert sorted(p.name for p in last.parent.iterdir()) == ["best.pt", "last.pt", "previous.pt"]
 
     # the same run never killed: the same networks, optimiser state and metrics, bit for bit
     straight = tmp_path / "straight"

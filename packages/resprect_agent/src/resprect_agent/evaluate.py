@@ -39,7 +39,8 @@ def main(argv: list[str] | None = None) -> int:
         "--checkpoint",
         type=Path,
         required=True,
-        help="checkpoint file, a run folder, or a shipped base's name (procedural)",
+        help="checkpoint file (RUN/checkpoints/last.pt, or best.pt: the run's best evaluation), "
+        "a run folder (its last.pt), or a shipped base's name (procedural)",
     )
     p.add_argument("--obj", help="object (default: the one it was trained on)")
     p.add_argument("--episodes", type=int, default=100, help="seeded episodes (default 100)")

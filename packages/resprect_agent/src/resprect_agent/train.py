@@ -3,7 +3,9 @@
     python -m resprect_agent.train --method resprect --obj mustard_bottle --base base.pt
 
 Writes to --out: config.json, metrics.csv, tensorboard/, success_rate.png, checkpoints/last.pt
-(and previous.pt, the checkpoint before it).
+(and previous.pt, the checkpoint before it) and, for the SAC methods, checkpoints/best.pt: the
+policy of the best evaluation (success rate, then mean return; the earlier of equals), as
+Stable-Baselines3's EvalCallback keeps it. The evaluation seeds choose it, so judge it on others.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from resprect_agent.config import (
     with_values,
 )
 from resprect_agent.core.checkpoint import (
+    BEST,
     LAST,
     PREVIOUS,
     BaseActor,
@@ -259,8 +262,9 @@ def train(
             indent=2,
         ).encode(),
     )
-    for stale in last.parent.glob(f".{last.name}.*.tmp"):  # left by a run killed while saving
-        stale.unlink()
+    for name in (LAST.name, BEST.name):  # temporary files of a run killed while saving
+        for stale in last.parent.glob(f".{name}.*.tmp"):
+            stale.unlink()
     hparams = {"method": method.name, "seed": args.seed, "obj": args.obj, **to_dict(config)}
     if env is None:
         evaluate_only(method, eval_env, ctx, MetricsLog(out, hparams))
@@ -306,6 +310,9 @@ def train(
         if on_checkpoint is not None:
             on_checkpoint(trainer.step, wall_time)
 
+    def save_best(wall_time: float) -> None:
+        Checkpoint.of(run, agent, None, trainer.state_dict(), wall_time, env).save(out / BEST)
+
     log = MetricsLog(out, hparams, resume_step=trainer.step if resumed else None)
     policy = lambda obs: agent.act(flatten(obs), deterministic=True)  # noqa: E731
     run_training(
@@ -315,8 +322,15 @@ def train(
         save,
         wall_offset=wall,
         progress=not args.no_progress,
+        save_best=save_best,
     )
     log.close()
+    if trainer.best is not None:
+        success, mean_return = trainer.best
+        print(
+            f"best evaluation: success {success:.2f}, return {mean_return:.1f} at step "
+            f"{trainer.best_step:,} ({out / BEST})"
+        )
     return out
 
 

@@ -7,7 +7,8 @@ its two records, both a ``Run`` (what was trained, how, on which spaces): every 
 and writes a checkpoint through their attributes. A run keeps two checkpoints:
 ``checkpoints/last.pt`` and the one before it, ``checkpoints/previous.pt``, so that a latest file
 damaged after it was written (a disk filled, a copy cut short) does not take the run's weights with
-it: ``load_resumable`` falls back to it.
+it: ``load_resumable`` falls back to it. A SAC method's run also writes ``checkpoints/best.pt``,
+the agent at its best evaluation (``Trainer.improves``), without the replay buffer.
 """
 
 from __future__ import annotations
@@ -360,6 +361,7 @@ Base = BaseActor | Checkpoint  # a base policy: a --base checkpoint, or what a r
 
 LAST = Path("checkpoints") / "last.pt"  # a run folder's checkpoint
 PREVIOUS = Path("checkpoints") / "previous.pt"  # the one before it (Run.save's previous)
+BEST = Path("checkpoints") / "best.pt"  # the policy of its best evaluation (no replay buffer)
 
 
 def load_checkpoint(path: Path) -> Checkpoint | PPOCheckpoint:

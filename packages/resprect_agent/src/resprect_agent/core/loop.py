@@ -44,6 +44,8 @@ class Trainer:
         self.returns: deque[float] = deque(maxlen=config.train_success_window)
         self.ends: deque[str] = deque(maxlen=config.train_success_window)  # episode_end()
         self.losses: dict[str, Any] = {}
+        self.best: tuple[float, float] | None = None  # (success rate, mean return): `improves`
+        self.best_step = 0
         self.obs: Any = None
         self._episode_return = 0.0
 
@@ -85,6 +87,15 @@ class Trainer:
             critic_loss = self.agent.evaluate_policy(self.agent.minibatch(self.buffer))
         return {"critic_loss": critic_loss}
 
+    def improves(self, result: EvalResult) -> bool:
+        """Whether ``result`` beats every earlier evaluation of the run (success rate, then mean
+        return: SB3's best model, with ties kept at the earlier step); it becomes the best."""
+        key = (result.success_rate, result.mean_return)
+        if self.best is not None and key <= self.best:
+            return False
+        self.best, self.best_step = key, self.step
+        return True
+
     @property
     def between_episodes(self) -> bool:
         """True when the last step ended an episode: the next step starts a new one."""
@@ -106,6 +117,8 @@ class Trainer:
             "successes": list(self.successes),
             "returns": list(self.returns),
             "ends": list(self.ends),
+            "best": None if self.best is None else list(self.best),
+            "best_step": self.best_step,
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -114,6 +127,9 @@ class Trainer:
         self.successes.extend(state["successes"])
         self.returns.extend(state["returns"])
         self.ends.extend(state.get("ends", ()))  # absent from checkpoints before it was kept
+        best = state.get("best")  # likewise
+        self.best = None if best is None else (float(best[0]), float(best[1]))
+        self.best_step = int(state.get("best_step", 0))
 
 
 def run_training(
@@ -123,9 +139,11 @@ def run_training(
     save: Callable[[float], None],
     wall_offset: float = 0.0,
     progress: bool = True,
+    save_best: Callable[[float], None] | None = None,
 ) -> None:
     """Train to ``total_timesteps``: evaluate every ``eval_every``, log, checkpoint every
-    ``checkpoint_every`` and at the end; ``save(wall_time)`` writes the checkpoint.
+    ``checkpoint_every`` and at the end; ``save(wall_time)`` writes the checkpoint,
+    ``save_best(wall_time)`` the policy of each evaluation that `Trainer.improves` on the best.
 
     A periodic checkpoint waits for the episode running at its due step to end (at most
     ``checkpoint_every`` steps more), so that a killed run resumes exactly where it was.
@@ -147,7 +165,10 @@ def run_training(
             log.scalars(step, "charts", charts)
             log.ends(step, "charts/train", end_shares(trainer.ends))
         if step % cfg.eval_every == 0 or last:
-            log.evaluation(step, evaluate(), wall_offset + elapsed, trainer.train_success())
+            result = evaluate()
+            log.evaluation(step, result, wall_offset + elapsed, trainer.train_success())
+            if trainer.improves(result) and save_best is not None:
+                save_best(wall_offset + elapsed)
         if last or (
             step >= due and (trainer.between_episodes or step >= due + cfg.checkpoint_every)
         ):
