@@ -115,7 +115,11 @@ def test_manual_update_gradients_match_the_autograd_update(critic_input: str) ->
         bc_q_filter=q_filter,
         residual_penalty=penalty,
     )
-    agent = SAC(5, -np.ones(1), np.ones(1), config, CPU, **index, residual=bool(penalty))
+    bound = 0.25 if penalty else 1.0  # a bounded residual inside the total action's range
+    agent = SAC(
+        5, -bound * np.ones(1), bound * np.ones(1), config, CPU, **index,
+        total_bounds=(-np.ones(1), np.ones(1)), residual=bool(penalty),
+    )  # fmt: skip
     reference, original = copy.deepcopy(agent), copy.deepcopy(agent)
     reference.config = dataclasses.replace(config, backward="autograd")
     batch = batch_with_base()

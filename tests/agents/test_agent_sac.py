@@ -188,6 +188,18 @@ def test_residual_penalty_acts_on_residual_actors_alone() -> None:
     )
 
 
+def test_residual_penalty_is_per_unit_of_the_residual_bound() -> None:
+    """weight * mean|Q| * mean((mu / bound)^2): the same number pulls as hard at any bound."""
+    config = Config(hidden_sizes=(16, 16), batch_size=4, residual_penalty=0.5)
+    agent = SAC(4, -0.1 * np.ones(2), 0.1 * np.ones(2), config, CPU, residual=True)
+    mu = torch.tensor([[0.05, -0.1], [0.0, 0.02], [0.1, 0.1], [-0.03, 0.0]])
+    q = torch.tensor([2.0, -4.0, 6.0, 0.0])
+    loss, grad = agent._behaviour_cloning(random_batch(4), mu, q, q)
+    share = mu / 0.1
+    torch.testing.assert_close(loss, 0.5 * 3.0 * share.square().mean())
+    torch.testing.assert_close(grad, 2 * 0.5 * 3.0 * share / 0.1 / mu.numel())
+
+
 def test_critic_burn_in_trains_the_critics_alone_then_both() -> None:
     from agent_envs import DICT_PENDULUM
     from resprect_agent.core.buffer import ReplayBuffer

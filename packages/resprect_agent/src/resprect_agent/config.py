@@ -250,9 +250,10 @@ class Config:
     )
     residual_penalty: float = _f(
         0.0,
-        "residual methods: weight of mean|Q| * mean(mu^2) in the actor loss, mu the residual "
-        "actor's deterministic action, held near the base where the critics give no reason to "
-        "leave it (TD3+BC's scale, with the base as the data); 0: none, the paper",
+        "residual methods: weight of mean|Q| * mean((mu / bound)^2) in the actor loss, mu the "
+        "residual actor's deterministic action and bound its half range (residual_scale of the "
+        "action's), held near the base where the critics give no reason to leave it (TD3+BC's "
+        "scale, with the base as the data); 0: none, the paper",
         _real(0, low_in=True),
     )
     demo_noise: float = _f(

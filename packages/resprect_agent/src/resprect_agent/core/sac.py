@@ -273,8 +273,9 @@ class SAC:
         the mean leaves the policy's spread to the entropy term); with ``bc_q_filter`` only over
         the rows whose demonstration action the critics (before this step) value above the
         actor's (the Q filter of Nair et al. 2018). For a residual actor also
-        ``residual_penalty * mean|Q| * mean(mu^2)`` over every row, mu being the residual: kept
-        near zero (the base) where the critics give no reason to move.
+        ``residual_penalty * mean|Q| * mean((mu / bound)^2)`` over every row, mu being the
+        residual and bound its half range: kept near zero (the base) where the critics give no
+        reason to move, with the same pull at any ``residual_scale``.
         """
         loss, grad, k = q_pi.new_zeros(()), None, batch.demos
         if self.config.bc_weight and k:
@@ -287,8 +288,9 @@ class SAC:
             loss = weight * error.square().sum()
         if self.residual and self.config.residual_penalty:
             weight = self.config.residual_penalty * q_pi.abs().mean() / deterministic.numel()
-            grad = 2.0 * weight * deterministic + (0.0 if grad is None else grad)
-            loss = loss + weight * deterministic.square().sum()
+            share = (deterministic - self.actor.bias) / self.actor.scale  # per unit of the bound
+            grad = 2.0 * weight * share / self.actor.scale + (0.0 if grad is None else grad)
+            loss = loss + weight * share.square().sum()
         return loss, grad
 
     def clone(self, batch: Batch) -> torch.Tensor:

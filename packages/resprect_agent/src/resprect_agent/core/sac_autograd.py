@@ -88,5 +88,6 @@ def _behaviour_cloning(
             error = error * (q_data[:k] > q_pi[:k]).float().unsqueeze(1)
         loss = config.bc_weight * q_pi.abs().mean() * error.square().mean()
     if agent.residual and config.residual_penalty:
-        loss = loss + config.residual_penalty * q_pi.abs().mean() * deterministic.square().mean()
+        share = (deterministic - agent.actor.bias) / agent.actor.scale
+        loss = loss + config.residual_penalty * q_pi.abs().mean() * share.square().mean()
     return loss
