@@ -151,7 +151,7 @@ def test_manual_update_gradients_match_the_autograd_update(critic_input: str) ->
         kept = int((q_data.min(0).values[:16] > q_pi.min(0).values).sum())
         assert 0 < kept < 16, kept
 
-    if penalty:  # the penalty is the mean squared deterministic action times its weight
+    if penalty:  # the penalty: the mean squared residual per unit of its bound, times its weight
         assert losses["bc_loss"] > 0
     if critic_input == "total_action":  # the actions of the actor loss: some totals clip
         torch.manual_seed(7)

@@ -191,13 +191,16 @@ def test_residual_penalty_acts_on_residual_actors_alone() -> None:
 def test_residual_penalty_is_per_unit_of_the_residual_bound() -> None:
     """weight * mean|Q| * mean((mu / bound)^2): the same number pulls as hard at any bound."""
     config = Config(hidden_sizes=(16, 16), batch_size=4, residual_penalty=0.5)
-    agent = SAC(4, -0.1 * np.ones(2), 0.1 * np.ones(2), config, CPU, residual=True)
-    mu = torch.tensor([[0.05, -0.1], [0.0, 0.02], [0.1, 0.1], [-0.03, 0.0]])
+    low, high = np.array([-0.1, 0.0]), np.array([0.1, 0.4])  # centres 0 and 0.2, bounds 0.1, 0.2
+    total = (-np.ones(2), np.ones(2))
+    agent = SAC(4, low, high, config, CPU, total_bounds=total, residual=True)
+    mu = torch.tensor([[0.05, 0.1], [0.0, 0.22], [0.1, 0.4], [-0.03, 0.2]])
     q = torch.tensor([2.0, -4.0, 6.0, 0.0])
     loss, grad = agent._behaviour_cloning(random_batch(4), mu, q, q)
-    share = mu / 0.1
+    bound = torch.tensor([0.1, 0.2])
+    share = (mu - torch.tensor([0.0, 0.2])) / bound
     torch.testing.assert_close(loss, 0.5 * 3.0 * share.square().mean())
-    torch.testing.assert_close(grad, 2 * 0.5 * 3.0 * share / 0.1 / mu.numel())
+    torch.testing.assert_close(grad, 2 * 0.5 * 3.0 * share / bound / mu.numel())
 
 
 def test_critic_burn_in_trains_the_critics_alone_then_both() -> None:

@@ -110,6 +110,41 @@ def test_best_pt_is_the_policy_of_the_first_best_evaluation(tmp_path, capsys) ->
     assert f"at step {int(chosen['timesteps'])} (" in capsys.readouterr().out
 
 
+def test_trainer_improves_on_success_then_return_keeping_the_earlier_of_equals() -> None:
+    from resprect_agent.config import Config
+    from resprect_agent.core.evaluate import EvalResult
+    from resprect_agent.core.loop import Trainer
+
+    trainer = Trainer(None, None, None, None, Config())  # improves() reads none of them
+    verdicts = []
+    for step, success, mean_return in [(1, 0.5, 10.0), (2, 0.5, 10.0), (3, 0.5, 12.0),
+                                       (4, 0.4, 90.0), (5, 0.6, -5.0), (6, 0.6, -5.0)]:  # fmt: skip
+        trainer.step = step
+        verdicts.append(trainer.improves(EvalResult(success, mean_return, 1.0, (mean_return,))))
+    assert verdicts == [True, False, True, False, True, False]
+    assert trainer.best == (0.6, -5.0) and trainer.best_step == 5
+
+
+def test_a_resumed_run_takes_the_best_pt_written_after_its_checkpoint(tmp_path, capsys) -> None:
+    from resprect_agent.config import Config
+    from resprect_agent.core.loop import Trainer
+    from resprect_agent.train import resume_best
+
+    evals = ["--set", "eval_every=50", "--set", "eval_episodes=2", "--seed", "3"]
+    assert train_run(tmp_path, "sac", *evals) == 0
+    path = tmp_path / "checkpoints" / "best.pt"
+    written = load_checkpoint(path).trainer
+    for step, taken in [(0, True), (200, False)]:  # killed before / after best.pt was written
+        trainer = Trainer(None, None, None, None, Config())
+        trainer.step, trainer.best = step, (0.0, -1e9)
+        resume_best(trainer, {"best": [0.0, -1e9]}, path)
+        assert (trainer.best_step == written["best_step"]) is taken
+        assert (trainer.best == tuple(written["best"])) is taken
+    capsys.readouterr()
+    resume_best(Trainer(None, None, None, None, Config()), {}, path)  # a checkpoint before best.pt
+    assert "covers the evaluations from step 0 on" in capsys.readouterr().err
+
+
 def test_same_seed_same_result_bit_for_bit(tmp_path) -> None:
     outs = [tmp_path / "a", tmp_path / "b"]
     for out in outs:
@@ -167,6 +202,11 @@ def test_sigkill_mid_run_then_resume_is_the_uninterrupted_run(tmp_path) -> None:
             mine = getattr(final, part)[k]
             torch.testing.assert_close(mine, v, rtol=0, atol=0, msg=f"{part}.{k}")
     assert csv_without_wall_time(out) == csv_without_wall_time(straight)
+    assert final.trainer["best"] == reference.trainer["best"]
+    assert final.trainer["best_step"] == reference.trainer["best_step"]
+    best, best_straight = (load_checkpoint(o / "checkpoints" / "best.pt") for o in (out, straight))
+    for k, v in best_straight.actor.items():
+        torch.testing.assert_close(best.actor[k], v, rtol=0, atol=0, msg=f"best actor.{k}")
 
 
 def test_evaluate_cli_on_a_resprect_checkpoint(tmp_path, base_checkpoint, capsys) -> None:  # noqa: F811

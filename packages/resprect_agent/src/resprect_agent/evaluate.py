@@ -39,7 +39,8 @@ def main(argv: list[str] | None = None) -> int:
         "--checkpoint",
         type=Path,
         required=True,
-        help="checkpoint file (RUN/checkpoints/last.pt, or best.pt: the run's best evaluation), "
+        help="checkpoint file (RUN/checkpoints/last.pt, or best.pt: the best evaluation of a SAC "
+        "method's run), "
         "a run folder (its last.pt), or a shipped base's name (procedural)",
     )
     p.add_argument("--obj", help="object (default: the one it was trained on)")

@@ -3,9 +3,10 @@
     python -m resprect_agent.train --method resprect --obj mustard_bottle --base base.pt
 
 Writes to --out: config.json, metrics.csv, tensorboard/, success_rate.png, checkpoints/last.pt
-(and previous.pt, the checkpoint before it) and, for the SAC methods, checkpoints/best.pt: the
-policy of the best evaluation (success rate, then mean return; the earlier of equals), as
-Stable-Baselines3's EvalCallback keeps it. The evaluation seeds choose it, so judge it on others.
+(and previous.pt, the checkpoint before it) and, for the SAC methods that train,
+checkpoints/best.pt: the policy of the best evaluation (Stable-Baselines3's EvalCallback best model,
+ranked by success rate, then mean return; the earlier of equals). The evaluation seeds choose it,
+so judge it on others.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ from resprect_agent.core.checkpoint import (
     PPOCheckpoint,
     Run,
     Spaces,
+    load_checkpoint,
     load_resumable,
     set_rng_states,
 )
@@ -52,7 +54,7 @@ from resprect_agent.core.loop import Trainer, run_training
 from resprect_agent.core.metrics import MetricsLog
 from resprect_agent.core.sac import resolve_device, resolve_threads
 from resprect_agent.env_factory import FEATURES, EnvSpec, make_env
-from resprect_agent.errors import ConfigError, ResprectError
+from resprect_agent.errors import CheckpointError, ConfigError, ResprectError
 from resprect_agent.methods import METHODS, Context, Method, get_method
 from resprect_agent.methods.ppo import PPOMethod, train_ppo
 
@@ -294,6 +296,7 @@ def train(
         if resumed.buffer is not None:
             buffer.load_state_dict(resumed.buffer)
         trainer.load_state_dict(resumed.trainer)
+        resume_best(trainer, resumed.trainer, out / BEST)
         wall = resumed.wall_time
         env.reset(seed=args.seed)  # creates the env's generator, then its saved state replaces it
         set_rng_states(resumed.rng, env)
@@ -332,6 +335,23 @@ def train(
             f"{trainer.best_step:,} ({out / BEST})"
         )
     return out
+
+
+def resume_best(trainer: Trainer, resumed: dict, path: Path) -> None:
+    """The best evaluation so far for a run resumed from trainer state `resumed`: best.pt's
+    where it records one after that checkpoint (written before the run was killed), else the
+    checkpoint's own."""
+    if "best" not in resumed:  # written before best.pt existed
+        print(f"note: {path} covers the evaluations from step {trainer.step} on", file=sys.stderr)
+    try:
+        state = load_checkpoint(path).trainer if path.is_file() else None
+    except CheckpointError as err:
+        print(f"note: {err}; {path} is written again at the next evaluation", file=sys.stderr)
+        trainer.best = None
+        return
+    if state is not None and state["step"] > trainer.step:
+        trainer.best = (float(state["best"][0]), float(state["best"][1]))
+        trainer.best_step = int(state["best_step"])
 
 
 def check_arguments(args: argparse.Namespace, method: Method, out: Path) -> bool:

@@ -201,7 +201,7 @@ class Run:
         """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        with atomic_file(path) as f:  # `.last.pt.<hex>.tmp`: train.py's stale glob
+        with atomic_file(path) as f:  # `.last.pt.<hex>.tmp`, `.best.pt...`: train.py's stale glob
             torch.save(self.to_dict(), f)
             f.flush()
             os.fsync(f.fileno())  # here: the helper's fsync=True would come after the rotation
