@@ -92,9 +92,21 @@ def test_every_method_runs_end_to_end(tmp_path, method, base_checkpoint) -> None
         assert_run_outputs(tmp_path, 100)
 
 
-def test_best_pt_is_the_policy_of_the_first_best_evaluation(tmp_path, capsys) -> None:
+@pytest.fixture(scope="module")
+def evaluated_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """A 200-step SAC run evaluated every 50 steps, and what it printed."""
+    import contextlib
+    import io
+
+    out, printed = tmp_path_factory.mktemp("evaluated"), io.StringIO()
     evals = ["--set", "eval_every=50", "--set", "eval_episodes=2", "--seed", "3"]
-    assert train_run(tmp_path, "sac", *evals) == 0
+    with contextlib.redirect_stdout(printed):
+        assert train_run(out, "sac", *evals) == 0
+    return out, printed.getvalue()
+
+
+def test_best_pt_is_the_policy_of_the_first_best_evaluation(evaluated_run) -> None:
+    tmp_path, printed = evaluated_run
     table = rows(tmp_path)
     assert [row["timesteps"] for row in table] == [50, 100, 150, 200]
     keys = [(row["success_rate"], row["mean_return"]) for row in table]
@@ -107,7 +119,7 @@ def test_best_pt_is_the_policy_of_the_first_best_evaluation(tmp_path, capsys) ->
     assert last.trainer["best_step"] == chosen["timesteps"]
     assert chosen["timesteps"] < 200  # seed 3's best is an earlier policy than the last
     assert any(not torch.equal(best.actor[k], last.actor[k]) for k in best.actor)
-    assert f"at step {int(chosen['timesteps'])} (" in capsys.readouterr().out
+    assert f"at step {int(chosen['timesteps'])} (" in printed
 
 
 def test_trainer_improves_on_success_then_return_keeping_the_earlier_of_equals() -> None:
@@ -125,14 +137,12 @@ def test_trainer_improves_on_success_then_return_keeping_the_earlier_of_equals()
     assert trainer.best == (0.6, -5.0) and trainer.best_step == 5
 
 
-def test_a_resumed_run_takes_the_best_pt_written_after_its_checkpoint(tmp_path, capsys) -> None:
+def test_a_resumed_run_takes_the_best_pt_written_after_its_checkpoint(evaluated_run, capsys):
     from resprect_agent.config import Config
     from resprect_agent.core.loop import Trainer
     from resprect_agent.train import resume_best
 
-    evals = ["--set", "eval_every=50", "--set", "eval_episodes=2", "--seed", "3"]
-    assert train_run(tmp_path, "sac", *evals) == 0
-    path = tmp_path / "checkpoints" / "best.pt"
+    path = evaluated_run[0] / "checkpoints" / "best.pt"
     written = load_checkpoint(path).trainer
     for step, taken in [(0, True), (200, False)]:  # killed before / after best.pt was written
         trainer = Trainer(None, None, None, None, Config())

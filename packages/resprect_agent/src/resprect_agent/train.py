@@ -350,8 +350,7 @@ def resume_best(trainer: Trainer, resumed: dict, path: Path) -> None:
         trainer.best = None
         return
     if state is not None and state["step"] > trainer.step:
-        trainer.best = (float(state["best"][0]), float(state["best"][1]))
-        trainer.best_step = int(state["best_step"])
+        trainer.take_best(state)
 
 
 def check_arguments(args: argparse.Namespace, method: Method, out: Path) -> bool:

@@ -127,7 +127,12 @@ class Trainer:
         self.successes.extend(state["successes"])
         self.returns.extend(state["returns"])
         self.ends.extend(state.get("ends", ()))  # absent from checkpoints before it was kept
-        best = state.get("best")  # likewise
+        self.take_best(state)
+
+    def take_best(self, state: dict[str, Any]) -> None:
+        """The best evaluation recorded in ``state`` (a ``state_dict``; none in checkpoints
+        written before it was kept)."""
+        best = state.get("best")
         self.best = None if best is None else (float(best[0]), float(best[1]))
         self.best_step = int(state.get("best_step", 0))
 
