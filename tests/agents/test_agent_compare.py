@@ -72,6 +72,29 @@ def test_evaluation_only_runs_join_as_a_level(tmp_path, capsys) -> None:
     assert (tmp_path / "c.png").stat().st_size > 1000
 
 
+def test_a_method_at_the_level_from_its_start_is_an_infinite_speed_up(tmp_path) -> None:
+    def from_step_0(run: Path) -> Path:  # the training CLI's step-0 evaluation, before the rest
+        csv = (run / "metrics.csv").read_text().splitlines()
+        first = csv[1].split(",")
+        (run / "metrics.csv").write_text("\n".join([csv[0], ",".join(["0", *first[1:]]), *csv[1:]]))
+        return run
+
+    runs = [
+        from_step_0(fake_run(tmp_path, "gpayn", 0, [0.0, 0.0, 0.5, 0.5])),  # 0.5 at 3000
+        from_step_0(fake_run(tmp_path, "resprect", 0, [0.6, 0.4, 0.6, 0.6])),  # 0.6 at step 0
+    ]
+    report = tmp_path / "report"
+    args = [*map(str, runs), "--out", str(tmp_path / "c.png"), "--report", str(report)]
+    assert main([*args, "--reach", "0.5"]) == 0
+    rows = [
+        line.split(",")[2:] for line in (report / "steps_to_level.csv").read_text().splitlines()
+    ]
+    assert rows[1:] == [
+        ["gpayn", "1", "0.500", "3000", "1.00x", "3000", "1.00x"],
+        ["resprect", "1", "0.600", "0", "inf", "0", "inf"],
+    ]
+
+
 def test_corrupt_run_files_and_a_bad_level_are_one_line_errors(tmp_path, capsys) -> None:
     run = fake_run(tmp_path, "sac", 0, [0.5])
     (run / "metrics.csv").write_text("timesteps,success_rate\nabc,0.5\n")

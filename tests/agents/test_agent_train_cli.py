@@ -92,6 +92,27 @@ def test_every_method_runs_end_to_end(tmp_path, method, base_checkpoint) -> None
         assert_run_outputs(tmp_path, 100)
 
 
+@pytest.mark.parametrize("method", ["residual", "resprect"])
+def test_a_residual_run_starts_with_an_evaluation_of_its_base(
+    tmp_path,
+    method,
+    base_checkpoint,  # noqa: F811
+) -> None:
+    """Step 0 evaluates the residual at mean 0: the base's own evaluation, which best.pt starts
+    from, so best.pt is never a policy its evaluations rank below the base."""
+    common = ["--base", str(base_checkpoint), "--set", "hidden_sizes=32,32"]
+    common += ["--set", "eval_episodes=2", "--set", "eval_only_episodes=2"]
+    assert train_run(tmp_path / "base", "pretrained", *common, steps=100) == 0
+    assert train_run(tmp_path / method, method, *common, "--set", "eval_every=50", steps=100) == 0
+    base, run = rows(tmp_path / "base")[0], rows(tmp_path / method)
+    assert [row["timesteps"] for row in run] == [0, 50, 100]
+    for key in ("success_rate", "mean_return", "episode_length"):
+        assert run[0][key] == pytest.approx(base[key]), key
+    best = load_checkpoint(tmp_path / method / "checkpoints" / "best.pt")
+    assert best.step in (0, 50, 100)
+    assert tuple(best.trainer["best"]) >= (base["success_rate"], base["mean_return"])
+
+
 @pytest.fixture(scope="module")
 def evaluated_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     """A 200-step SAC run evaluated every 50 steps, and what it printed."""
@@ -108,7 +129,7 @@ def evaluated_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
 def test_best_pt_is_the_policy_of_the_first_best_evaluation(evaluated_run) -> None:
     tmp_path, printed = evaluated_run
     table = rows(tmp_path)
-    assert [row["timesteps"] for row in table] == [50, 100, 150, 200]
+    assert [row["timesteps"] for row in table] == [0, 50, 100, 150, 200]
     keys = [(row["success_rate"], row["mean_return"]) for row in table]
     assert len(set(keys)) > 1  # the evaluations differ, so the choice is tested
     chosen = table[keys.index(max(keys))]  # index: the earliest of equals
@@ -117,7 +138,7 @@ def test_best_pt_is_the_policy_of_the_first_best_evaluation(evaluated_run) -> No
     assert best.trainer["best"] == pytest.approx([chosen["success_rate"], chosen["mean_return"]])
     last = load_checkpoint(tmp_path / "checkpoints" / "last.pt")
     assert last.trainer["best_step"] == chosen["timesteps"]
-    assert chosen["timesteps"] < 200  # seed 3's best is an earlier policy than the last
+    assert 0 < chosen["timesteps"] < 200  # seed 3's best: neither the first policy nor the last
     assert any(not torch.equal(best.actor[k], last.actor[k]) for k in best.actor)
     assert f"at step {int(chosen['timesteps'])} (" in printed
 
@@ -308,7 +329,7 @@ def test_resume_continues_a_warm_started_run(tmp_path, method, base_checkpoint) 
     assert final.step == 120
     # train_freq 5, gradient_steps 2, the first 30 steps critic-only: the counter went on
     assert final.updates == (120 - 30) // 5 * 2
-    assert [r["timesteps"] for r in rows(tmp_path)] == [60, 120]
+    assert [r["timesteps"] for r in rows(tmp_path)] == [0, 60, 120]  # step 0: fresh runs only
 
 
 def test_a_used_output_folder_is_refused_unless_resumed_or_overwritten(tmp_path, capsys) -> None:
@@ -322,7 +343,7 @@ def test_a_used_output_folder_is_refused_unless_resumed_or_overwritten(tmp_path,
     )
     assert rows(tmp_path)[-1]["timesteps"] == 50  # untouched
     assert train_run(tmp_path, "sac", "--overwrite", steps=30) == 0
-    assert [r["timesteps"] for r in rows(tmp_path)] == [30]
+    assert [r["timesteps"] for r in rows(tmp_path)] == [0, 30]
     assert load_checkpoint(tmp_path).step == 30  # a run folder loads
     assert train_run(tmp_path, "sac", "--resume", steps=60) == 0
     assert "resuming" in capsys.readouterr().out
@@ -415,7 +436,7 @@ def test_resume_falls_back_to_the_previous_checkpoint_when_last_is_truncated(tmp
     )
     assert f"resuming {tmp_path} at step 200 of 400" in captured.out
     assert load_checkpoint(last).step == 400
-    assert [r["timesteps"] for r in rows(tmp_path)] == [300, 400]  # the 300 row was redone
+    assert [r["timesteps"] for r in rows(tmp_path)] == [0, 300, 400]  # the 300 row was redone
     assert load_checkpoint(previous).step == 300
 
 

@@ -29,8 +29,9 @@ def test_sac_trains_on_adroit_door(tmp_path) -> None:
     assert main([*args, "--total-timesteps", "300", *TINY, "--set", "eval_every=300"]) == 0
     with (out / "metrics.csv").open() as f:
         table = list(csv.DictReader(f))
-    assert list(table[0]) == [*COLUMNS, *END_COLUMNS] and len(table) == 1
-    row = {k: float(v) for k, v in table[0].items()}
+    assert list(table[0]) == [*COLUMNS, *END_COLUMNS]
+    assert [r["timesteps"] for r in table] == ["0", "300"]  # the start, the end
+    row = {k: float(v) for k, v in table[-1].items()}
     assert row["timesteps"] == 300 and row["episode_length"] == 200
     assert row["end_time_limit"] == 1.0 and row["success_rate"] in (0.0, 1.0)
     assert np.isfinite(row["mean_return"])

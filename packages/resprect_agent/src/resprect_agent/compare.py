@@ -237,7 +237,8 @@ def steps_to_level(
     against the reference's own final mean (the paper's claim: RESPRECT reaches G-PAYN's final
     success in fewer steps), the reference's steps being the first at which it reached that
     level. Evaluation-only methods are a level (``fixed``), ``never`` where the level is not
-    reached; a reference whose final mean is 0 sets no level (``-``)."""
+    reached; a reference whose final mean is 0 sets no level (``-``); ``inf``: a method at the
+    level at step 0."""
     rows = [["planner", "object", "method", "runs", f"final {metric}", f"reaches {reach:g} at",
              f"speed-up vs {reference}", f"reaches {reference}'s final at",
              f"speed-up to {reference}'s final"]]  # fmt: skip
@@ -256,10 +257,17 @@ def steps_to_level(
                     row += ["-", "-"]
                 else:
                     hit = g.first_reaching(metric, target)
-                    row += ["never" if hit is None else str(hit),
-                            f"{ref_steps / hit:.2f}x" if hit and ref_steps else "-"]  # fmt: skip
+                    row += ["never" if hit is None else str(hit), _speed_up(ref_steps, hit)]
             rows.append(row)
     return rows
+
+
+def _speed_up(ref_steps: int | None, steps: int | None) -> str:
+    """The reference's steps over the method's; ``inf`` for a method at the level from its
+    step-0 evaluation (its start: a base's policy) where the reference needed training."""
+    if steps is None or not ref_steps:
+        return "-"
+    return "inf" if steps == 0 else f"{ref_steps / steps:.2f}x"
 
 
 def report(runs: list[Run], out: Path, metric: str, reach: float, reference: str) -> str:

@@ -146,15 +146,26 @@ def run_training(
     progress: bool = True,
     save_best: Callable[[float], None] | None = None,
 ) -> None:
-    """Train to ``total_timesteps``: evaluate every ``eval_every``, log, checkpoint every
-    ``checkpoint_every`` and at the end; ``save(wall_time)`` writes the checkpoint,
-    ``save_best(wall_time)`` the policy of each evaluation that `Trainer.improves` on the best.
+    """Train to ``total_timesteps``: evaluate at step 0 of a fresh run (the policy the run
+    starts from: a base's, so that ``best.pt`` is never one the evaluations rank below it) and
+    every ``eval_every``, log, checkpoint every ``checkpoint_every`` and at the end;
+    ``save(wall_time)`` writes the checkpoint, ``save_best(wall_time)`` the policy of each
+    evaluation that `Trainer.improves` on the best.
 
     A periodic checkpoint waits for the episode running at its due step to end (at most
     ``checkpoint_every`` steps more), so that a killed run resumes exactly where it was.
     """
     cfg = trainer.config
     start, start_step = time.perf_counter(), trainer.step
+
+    def evaluation() -> None:
+        result, elapsed = evaluate(), time.perf_counter() - start
+        log.evaluation(trainer.step, result, wall_offset + elapsed, trainer.train_success())
+        if trainer.improves(result) and save_best is not None:
+            save_best(wall_offset + elapsed)
+
+    if trainer.step == 0:
+        evaluation()
     due = _next_multiple(trainer.step, cfg.checkpoint_every)
     bar = tqdm(total=cfg.total_timesteps, initial=trainer.step, unit="step", disable=not progress)
     while trainer.step < cfg.total_timesteps:
@@ -170,10 +181,7 @@ def run_training(
             log.scalars(step, "charts", charts)
             log.ends(step, "charts/train", end_shares(trainer.ends))
         if step % cfg.eval_every == 0 or last:
-            result = evaluate()
-            log.evaluation(step, result, wall_offset + elapsed, trainer.train_success())
-            if trainer.improves(result) and save_best is not None:
-                save_best(wall_offset + elapsed)
+            evaluation()
         if last or (
             step >= due and (trainer.between_episodes or step >= due + cfg.checkpoint_every)
         ):
