@@ -21,6 +21,7 @@ class _FakeTask:
         self.action_mapping = ActionMapping(HAND_MOTORS, np.zeros(9), TOP)
         self.cartesian_target = np.array([-0.3, 0.2, 1.0, 0.0, 0.0, 0.0])
         self.grasp_pose = SimpleNamespace(position=np.array([-0.3, 0.15, 1.0]))
+        self.planner = SimpleNamespace()  # one that sets no demo_close_lead
         self.unwrapped = self
 
 
@@ -54,6 +55,30 @@ def test_policy_phases_approach_close_lift():
     np.testing.assert_allclose(targets[300, 2:], 0.01 + (TOP[2:] - 0.01) * 251 / 500, atol=1e-9)
     np.testing.assert_allclose(targets[:, 1], 1.5708)  # thumb opposition held
     np.testing.assert_allclose(targets[:, 0], 0.01)  # abduction held
+
+
+def test_the_planner_sets_the_squeeze_unless_the_policy_is_given_one():
+    def blocked_fingers_step(policy: DemonstrationPolicy, task: _FakeTask) -> np.ndarray:
+        """The finger deltas 20 steps into the closing, the fingers blocked where they began."""
+        policy.reset(task)
+        for _ in range(70):
+            action = policy.act({"joints": np.full(9, 0.01)})
+        return task.action_mapping.scale(action)[8:]
+
+    plain, firm = _FakeTask(), _FakeTask()
+    firm.planner.demo_close_lead = 10.0  # as VGNPlanner sets it
+    span = TOP[2:] - 0.01
+    lead = {  # each flexion target leads its blocked finger by span * lead / close_steps
+        name: blocked_fingers_step(DemonstrationPolicy(close_steps=500, **kw), task)
+        for name, task, kw in [
+            ("plain", plain, {}),
+            ("firm", firm, {}),
+            ("given", firm, {"close_lead": 3.0}),
+        ]
+    }
+    np.testing.assert_allclose(lead["plain"], span * 3.0 / 500, rtol=1e-6)
+    np.testing.assert_allclose(lead["firm"], span * 10.0 / 500, rtol=1e-6)
+    np.testing.assert_allclose(lead["given"], lead["plain"], rtol=1e-6)
 
 
 def test_a_perturbed_step_is_undone_by_the_next():

@@ -21,6 +21,7 @@ import numpy as np
 from icub_grasp_env.robot.description import ICUB
 
 LIFT_STEP = 0.002  # m per env step
+CLOSE_LEAD = 3.0  # the lead of a planner that sets no `demo_close_lead` (the superquadrics')
 
 
 class DemonstrationPolicy:
@@ -30,7 +31,10 @@ class DemonstrationPolicy:
     grasp line to `approach_past` metres beyond the grasp pose, in equal steps (at most 2 mm
     each). Closing ramps each flexion motor from its start value to the top of its range; a
     motor's target never leads its position by more than `close_lead` steps of the ramp (so a
-    finger blocked by the object presses gently, not with the full ramp). The spread motors
+    finger blocked by the object presses gently, not with the full ramp); left None, it is the
+    env's grasp planner's `demo_close_lead` where the planner sets one, else `CLOSE_LEAD` (VGN's
+    poses hold the objects higher, off their centres of mass, and take a firmer squeeze:
+    `envs/vgn_planner.py`). The spread motors
     (abduction and thumb opposition: `RobotDescription.spread_motors`) hold their start values.
     The lift raises the target 2 mm per step while the flexion motors keep their closed targets.
 
@@ -47,7 +51,7 @@ class DemonstrationPolicy:
         self,
         approach_steps: int = 50,
         close_steps: int = 500,
-        close_lead: float = 3.0,
+        close_lead: float | None = None,
         approach_past: float = 0.02,
     ):
         if approach_steps < 1 or close_steps < 1:
@@ -72,6 +76,8 @@ class DemonstrationPolicy:
         self._approach = line * (1.0 + self.approach_past / length) / self.approach_steps
         self._open: np.ndarray | None = None
         self._step = 0
+        planned = getattr(self._task.planner, "demo_close_lead", CLOSE_LEAD)
+        self._lead = planned if self.close_lead is None else self.close_lead
 
     def _waypoint(self, step: int) -> np.ndarray:
         """The cartesian target (position, yaw, pitch, roll) the schedule has after `step`."""
@@ -95,6 +101,6 @@ class DemonstrationPolicy:
             closed = min(step - self.approach_steps + 1, self.close_steps) / self.close_steps
             span = self._top - self._open
             ramp = self._open + span * closed
-            lead = motors + span * self.close_lead / self.close_steps
+            lead = motors + span * self._lead / self.close_steps
             target = np.where(self._closing, np.minimum(ramp, lead), self._open)
         return self._mapping.normalise(cartesian, target - motors).astype(np.float32)

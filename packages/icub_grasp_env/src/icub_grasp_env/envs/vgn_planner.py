@@ -200,6 +200,14 @@ class VGNPlanner:
     quality threshold; `max_candidates`: poses offered to the reset's IK.
     """
 
+    demo_close_lead = 10.0
+    """The scripted grasp's squeeze from these poses (`DemonstrationPolicy.close_lead`; the
+    superquadrics' 3): they hold the objects higher above their centres of mass, and at 3 the
+    drill tipped out. Lifts of 30 episodes, seeds 130-159, drill / bleach bottle / mustard
+    bottle: lead 3: 7 / 12 / 17; lead 10: 13 / 16 / 28 (stopping the approach at the pose
+    instead of 2 cm past: 12 / 11 / 27; lead 6 so: 12 / 10 / 26). Seeds 100-129, the drill at
+    leads 1.5, 3, 6: 6, 8, 9. Chosen there; seeds 0-49 measured once (README)."""
+
     def __init__(
         self,
         weights: str | Path | None = None,
