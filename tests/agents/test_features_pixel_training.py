@@ -75,7 +75,7 @@ def test_pixel_training_run_writes_its_outputs(
     assert config["env"]["features"] == features
     with (out / "metrics.csv").open() as stream:
         rows = list(csv.DictReader(stream))
-    assert [int(row["timesteps"]) for row in rows] == [100, 200]
+    assert [int(row["timesteps"]) for row in rows] == [0, 100, 200]
     assert all(float(row["episode_length"]) > 0 for row in rows)
     layout = torch.load(out / "checkpoints" / "last.pt", weights_only=False)["spaces"]["obs"]
     assert layout["flare"] == [5 * feature_dim]
