@@ -108,6 +108,21 @@ def test_method_set_changes_only_that_methods_trials(tmp_path) -> None:
     ]
 
 
+def test_an_evaluation_only_method_runs_on_the_first_seed_alone(tmp_path) -> None:
+    from resprect_agent.grid.spec import load_grid
+    from resprect_agent.grid.trials import expand
+
+    body = 'methods = ["sac", "pretrained", "demonstrations"]\nseeds = [3, 1]\n'
+    body += 'base = "procedural"\n'
+    trials = expand(load_grid(grid_file(tmp_path, "g", body)))
+    assert [(t.seed, t.method) for t in trials] == [
+        (3, "sac"),
+        (3, "pretrained"),
+        (3, "demonstrations"),
+        (1, "sac"),
+    ]
+
+
 def test_unknown_object_is_one_line(tmp_path, capsys) -> None:
     path = tmp_path / "bad.toml"
     path.write_text(f'methods = ["sac"]\nobjects = ["mustard_botle"]\nout = "{tmp_path / "o"}"\n')

@@ -72,7 +72,8 @@ def _text(value: Any) -> str:
 def expand(spec: GridSpec) -> list[Trial]:
     """The base trials, then every (seed, method, object, planner, preset) of the grid, in that
     order (the order they start in): every method's trials of one seed before the next seed's,
-    so that a grid stopped early still compares every method."""
+    so that a grid stopped early still compares every method. An evaluation-only method runs on
+    the first seed alone: its seeded episodes do not depend on the training seed."""
     runs = spec.out.resolve() / "runs"
     common = {"env": spec.env, "max_episode_steps": spec.max_episode_steps}
     trials = [
@@ -82,6 +83,8 @@ def expand(spec: GridSpec) -> list[Trial]:
     ]  # fmt: skip
     axes = (spec.seeds, spec.methods, spec.objects, spec.planners, spec.presets)
     for seed, method, obj, planner, preset in itertools.product(*axes):
+        if seed != spec.seeds[0] and not get_method(method).trains:
+            continue
         needs = get_method(method).needs_base
         after = spec.base if needs and spec.base in spec.bases else None
         base = str(runs / after) if after else (spec.base if needs else None)
