@@ -102,6 +102,21 @@ def test_object_pose_obs_adds_the_true_pose_and_a_base_must_match(tmp_path, icub
     assert not (tmp_path / "resprect").exists()
 
 
+def test_elapsed_obs_adds_the_clock_and_a_base_must_match(tmp_path, icub_base, capsys):
+    from resprect_agent.core.checkpoint import Checkpoint
+
+    run = tmp_path / "elapsed"
+    assert icub_run(run, "sac", "--set", "elapsed_obs=true", steps=50) == 0
+    config = json.loads((run / "config.json").read_text())
+    assert config["elapsed_obs"] and config["env"]["elapsed"]
+    assert Checkpoint.load(run / "checkpoints" / "last.pt").spaces.obs["elapsed"] == [1]
+    capsys.readouterr()
+    no_clock_base = ["--base", str(icub_base), "--set", "elapsed_obs=true"]
+    assert icub_run(tmp_path / "resprect", "resprect", *no_clock_base, steps=50) == 2
+    err = capsys.readouterr().err
+    assert "add --set elapsed_obs=False as it was" in err and err.count("\n") == 1, err
+
+
 def test_ppo_refuses_object_pose_obs(tmp_path, capsys) -> None:
     code = icub_run(tmp_path / "ppo", "ppo", *PPO, "--set", "object_pose_obs=true", steps=100)
     err = capsys.readouterr().err

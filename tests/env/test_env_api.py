@@ -117,6 +117,20 @@ def test_hand_frame_keys_hold_the_centre_in_the_hand_frame_and_the_hand_rotation
     env.close()
 
 
+def test_elapsed_counts_the_steps_since_the_reset_in_hundreds():
+    env = gym.make("ICubGrasp-v0", obj=OBJ, elapsed=True)
+    obs, _ = env.reset(seed=3)
+    seen = [obs["elapsed"][0]]
+    for _ in range(3):
+        obs, *_ = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+        seen.append(obs["elapsed"][0])
+    assert env.observation_space.contains(obs)
+    assert seen == [0.0, 0.01, 0.02, 0.03]
+    obs, _ = env.reset(seed=4)
+    assert obs["elapsed"][0] == 0.0  # a new episode's clock starts again
+    env.close()
+
+
 def test_same_seed_same_episode_bit_for_bit(env):
     other = gym.make("ICubGrasp-v0", obj=OBJ, privileged=True)
     first_obs, first_rewards = _rollout(env, seed=7, steps=40)

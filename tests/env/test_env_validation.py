@@ -19,6 +19,7 @@ from icub_grasp_env.errors import InvalidArgumentError, UnknownObjectError
         ({"grasp_planner": 3}, "an object with plan(points, table_height, rng)"),
         ({"privileged": "yes"}, "privileged='yes' must be True or False"),
         ({"hand_frame": 1}, "hand_frame=1 must be True or False"),
+        ({"elapsed": "yes"}, "elapsed='yes' must be True or False"),
         ({"ik_failure": "ignore"}, "ik_failure='ignore' is not allowed"),
         ({"max_episode_steps": 0}, "max_episode_steps=0 must be a positive integer"),
         ({"max_reset_attempts": 2.5}, "max_reset_attempts=2.5 must be a positive integer"),

@@ -199,6 +199,11 @@ class Config:
         "matrix to the observation (hand_frame=True; derived from cartesian and "
         "superquadric_center, no new information); off: the authors' keys (the paper)",
     )
+    elapsed_obs: bool = _f(
+        False,
+        "ICubGrasp envs: add the env steps since the reset (elapsed=True, in hundreds), the "
+        "clock a cloned schedule needs; off: the authors' keys (the paper)",
+    )
     object_pose_obs: bool = _f(
         False,
         "ICubGrasp envs: add the object's true pose (object_pose: position and wxyz quaternion) "

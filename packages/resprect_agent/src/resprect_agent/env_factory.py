@@ -36,6 +36,7 @@ class EnvSpec:
     grasp_planner: str = "superquadrics"  # ICubGrasp envs: or "vgn" (Config.grasp_planner)
     vgn_weights: str | None = None  # ICubGrasp envs with VGN: its weights file (None: env var)
     privileged: bool = False  # ICubGrasp envs: the true object pose too (ppo's critic)
+    elapsed: bool = False  # ICubGrasp envs: the steps since the reset (elapsed_obs)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values for a checkpoint."""
@@ -92,6 +93,8 @@ def make_env(spec: EnvSpec, obj: str | None = None, device: str = "cpu") -> gym.
             kwargs["privileged"] = True
         if spec.hand_frame:
             kwargs["hand_frame"] = True
+        if spec.elapsed:
+            kwargs["elapsed"] = True
         if spec.ik_failure != "terminate":
             kwargs["ik_failure"] = spec.ik_failure
         if spec.grasp_planner != "superquadrics":

@@ -227,7 +227,7 @@ def train(
     spec = EnvSpec(
         args.env, args.obj, args.max_episode_steps, args.features, args.weights,
         config.hand_frame_obs, config.ik_failure, config.grasp_planner, config.vgn_weights or None,
-        config.object_pose_obs,
+        config.object_pose_obs, config.elapsed_obs,
     )  # fmt: skip
     seed_everything(args.seed)
     device = resolve_device(config.device)

@@ -36,6 +36,7 @@ from icub_grasp_env.robot.description import ICUB
 from icub_grasp_env.robot.spec_tables import OBJECT_AREA, TABLE_HALF_SIZE, TABLE_POS, TABLE_TOP_Z
 
 FRAME_SKIP = 5
+ELAPSED_UNIT = 100.0  # env steps per unit of the `elapsed` observation
 OBJECT_DRAWS = 3  # objects tried per reset when `obj` holds several (one may have no grasp)
 TABLE_X = (TABLE_POS[0] - TABLE_HALF_SIZE[0], TABLE_POS[0] + TABLE_HALF_SIZE[0])
 TABLE_Y = (TABLE_POS[1] - TABLE_HALF_SIZE[1], TABLE_POS[1] + TABLE_HALF_SIZE[1])
@@ -92,6 +93,8 @@ class ICubGraspEnv(gym.Env):
     `hand_rotation` (9: the hand frame's rotation matrix, row-major): nothing that `cartesian` and
     `superquadric_center` do not hold, in the form a network learns from (yaw/pitch/roll and a
     world-frame centre make the approach a rotation the network must learn first).
+    `elapsed=True` adds `elapsed` (1: the env steps since the reset, in hundreds), the clock a
+    policy needs to tell a pause in its schedule from its end.
 
     ## Rewards
 
@@ -191,6 +194,7 @@ class ICubGraspEnv(gym.Env):
         obs_mode: str = "state",
         privileged: bool = False,
         hand_frame: bool = False,
+        elapsed: bool = False,
         ik_failure: str = "terminate",
         max_episode_steps: int = 2000,
         render_mode: str | None = None,
@@ -208,6 +212,7 @@ class ICubGraspEnv(gym.Env):
         self.obs_mode, self.render_mode = obs_mode, arguments.render_mode(render_mode)
         self.privileged = arguments.flag("privileged", privileged)
         self.hand_frame = arguments.flag("hand_frame", hand_frame)
+        self.elapsed = arguments.flag("elapsed", elapsed)
         self.max_episode_steps = arguments.positive_int("max_episode_steps", max_episode_steps)
         self.max_reset_attempts = arguments.positive_int("max_reset_attempts", max_reset_attempts)
         self.image_size = arguments.image_size(image_size)
@@ -226,7 +231,7 @@ class ICubGraspEnv(gym.Env):
         self.frame_skip = FRAME_SKIP
         self.action_space = action_space(ICUB)
         self.observation_space = observation_space(
-            ICUB, obs_mode, self.privileged, self.image_size, self.hand_frame
+            ICUB, obs_mode, self.privileged, self.image_size, self.hand_frame, self.elapsed
         )
         self._scenes: dict[str, tuple[Scene, mujoco.MjData]] = {}
         self._camera: HeadCamera | None = None
@@ -411,6 +416,8 @@ class ICubGraspEnv(gym.Env):
         if self.hand_frame:
             obs["center_in_hand"] = center_in_hand(self._center, hand_pos, hand_mat)
             obs["hand_rotation"] = self._hand_mat.reshape(9).copy()
+        if self.elapsed:
+            obs["elapsed"] = np.array([self._steps / ELAPSED_UNIT])
         if self.obs_mode == "pixels":
             obs["pixels"] = self._frames.frames.copy()
         if self.privileged:

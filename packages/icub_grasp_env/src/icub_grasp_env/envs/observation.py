@@ -23,9 +23,11 @@ def observation_space(
     privileged: bool,
     image_size: tuple[int, int],
     hand_frame: bool = False,
+    elapsed: bool = False,
 ) -> spaces.Dict:
     """The Dict space: cartesian, joints (one per motor of `robot`), touch (one per fingertip),
-    superquadric_center (+ center_in_hand and hand_rotation, + pixels, + object_pose)."""
+    superquadric_center (+ center_in_hand and hand_rotation, + elapsed, + pixels, +
+    object_pose)."""
     keys: dict[str, spaces.Space] = {
         "cartesian": _unbounded(6),
         "joints": _unbounded(len(robot.motors)),
@@ -35,6 +37,8 @@ def observation_space(
     if hand_frame:
         keys["center_in_hand"] = _unbounded(3)
         keys["hand_rotation"] = spaces.Box(-1.0, 1.0, shape=(9,), dtype=np.float64)
+    if elapsed:
+        keys["elapsed"] = spaces.Box(0.0, np.inf, shape=(1,), dtype=np.float64)
     if obs_mode == "pixels":
         keys["pixels"] = spaces.Box(0, 255, shape=(NUM_FRAMES, *image_size, 3), dtype=np.uint8)
     if privileged:

@@ -14,7 +14,11 @@ from resprect_agent.core.networks import Actor
 from resprect_agent.errors import SpaceMismatchError
 
 # the config options that add an ICubGrasp observation key: a checkpoint's keys say how it was set
-OPTION_KEYS = {"center_in_hand": "hand_frame_obs", "object_pose": "object_pose_obs"}
+OPTION_KEYS = {
+    "center_in_hand": "hand_frame_obs",
+    "object_pose": "object_pose_obs",
+    "elapsed": "elapsed_obs",
+}
 
 
 def check_spaces(
