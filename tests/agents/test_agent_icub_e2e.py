@@ -86,35 +86,26 @@ def test_a_comma_list_of_objects_is_the_env_list() -> None:
     env.close()
 
 
-def test_object_pose_obs_adds_the_true_pose_and_a_base_must_match(tmp_path, icub_base, capsys):
+@pytest.mark.parametrize(
+    ("option", "env_key", "obs_key", "size"),
+    [("object_pose_obs", "privileged", "object_pose", 7), ("elapsed_obs", "elapsed", "elapsed", 1)],
+)
+def test_an_observation_option_adds_its_key_and_a_base_must_match(
+    tmp_path, icub_base, capsys, option, env_key, obs_key, size
+):
     from resprect_agent.core.checkpoint import Checkpoint
 
-    pose_run = tmp_path / "pose"
-    assert icub_run(pose_run, "sac", "--set", "object_pose_obs=true", steps=50) == 0
-    config = json.loads((pose_run / "config.json").read_text())
-    assert config["object_pose_obs"] and config["env"]["privileged"]
-    assert Checkpoint.load(pose_run / "checkpoints" / "last.pt").spaces.obs["object_pose"] == [7]
-    capsys.readouterr()
-    no_pose_base = ["--base", str(icub_base), "--set", "object_pose_obs=true"]
-    assert icub_run(tmp_path / "resprect", "resprect", *no_pose_base, steps=50) == 2
-    err = capsys.readouterr().err
-    assert "add --set object_pose_obs=False as it was" in err and err.count("\n") == 1, err
-    assert not (tmp_path / "resprect").exists()
-
-
-def test_elapsed_obs_adds_the_clock_and_a_base_must_match(tmp_path, icub_base, capsys):
-    from resprect_agent.core.checkpoint import Checkpoint
-
-    run = tmp_path / "elapsed"
-    assert icub_run(run, "sac", "--set", "elapsed_obs=true", steps=50) == 0
+    run = tmp_path / "with"
+    assert icub_run(run, "sac", "--set", f"{option}=true", steps=50) == 0
     config = json.loads((run / "config.json").read_text())
-    assert config["elapsed_obs"] and config["env"]["elapsed"]
-    assert Checkpoint.load(run / "checkpoints" / "last.pt").spaces.obs["elapsed"] == [1]
+    assert config[option] and config["env"][env_key]
+    assert Checkpoint.load(run / "checkpoints" / "last.pt").spaces.obs[obs_key] == [size]
     capsys.readouterr()
-    no_clock_base = ["--base", str(icub_base), "--set", "elapsed_obs=true"]
-    assert icub_run(tmp_path / "resprect", "resprect", *no_clock_base, steps=50) == 2
+    without_base = ["--base", str(icub_base), "--set", f"{option}=true"]
+    assert icub_run(tmp_path / "resprect", "resprect", *without_base, steps=50) == 2
     err = capsys.readouterr().err
-    assert "add --set elapsed_obs=False as it was" in err and err.count("\n") == 1, err
+    assert f"add --set {option}=False as it was" in err and err.count("\n") == 1, err
+    assert not (tmp_path / "resprect").exists()
 
 
 def test_ppo_refuses_object_pose_obs(tmp_path, capsys) -> None:
